@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(slurry VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SLURRY_WERROR "Treat compiler warnings as errors" OFF)
+option(SLURRY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(SLURRY_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+option(SLURRY_TESTS "Build the test suite" ON)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_library(slurry_warnings INTERFACE)
+target_compile_options(slurry_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(SLURRY_WERROR)
+  target_compile_options(slurry_warnings INTERFACE -Werror)
+endif()
+if(SLURRY_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(SLURRY_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+# The engine: every module under src/slurry except the CLI front-end's main().
+file(GLOB_RECURSE SLURRY_SOURCES CONFIGURE_DEPENDS src/slurry/*.cpp)
+list(FILTER SLURRY_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
+add_library(slurry_lib STATIC ${SLURRY_SOURCES})
+target_include_directories(slurry_lib PUBLIC src)
+target_link_libraries(slurry_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
+                      tomlplusplus::tomlplusplus CLI11::CLI11 PRIVATE slurry_warnings)
+target_compile_definitions(slurry_lib PUBLIC SLURRY_VERSION="${PROJECT_VERSION}")
+
+add_executable(slurry src/slurry/app/main.cpp)
+target_link_libraries(slurry PRIVATE slurry_lib slurry_warnings)
+set_target_properties(slurry PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(SLURRY_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

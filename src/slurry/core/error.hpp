@@ -1,0 +1,28 @@
+#pragma once
+// Errors that reach the user. InputError is bad input (exit status 2): it names the key, the
+// value given and what would be accepted, so the message alone tells the user what to fix.
+#include <stdexcept>
+#include <string>
+
+namespace slurry {
+
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string key, std::string value, std::string allowed)
+      : std::runtime_error(key + " = " + value + ": " + allowed),
+        key_(std::move(key)), value_(std::move(value)), allowed_(std::move(allowed)) {}
+  const std::string& key() const { return key_; }
+  const std::string& value() const { return value_; }
+  const std::string& allowed() const { return allowed_; }
+
+ private:
+  std::string key_, value_, allowed_;
+};
+
+// A run that cannot go on (e.g. a NaN appeared, a checkpoint is damaged): exit status 3.
+class RuntimeFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace slurry

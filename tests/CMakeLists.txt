@@ -1,0 +1,22 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One GoogleTest executable per module (tests/unit/test_<module>.cpp) and per validation case
+# (tests/validation/test_<case>.cpp). Labels let `ctest -L unit` run only the fast ones.
+function(slurry_add_test_dir dir label)
+  file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  foreach(src ${test_sources})
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${label}_${name})
+    add_executable(${target} ${src})
+    target_link_libraries(${target} PRIVATE slurry_lib slurry_warnings GTest::gtest_main)
+    target_compile_definitions(${target} PRIVATE SLURRY_BINARY="$<TARGET_FILE:slurry>"
+                               SLURRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(${target} slurry)
+    gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
+slurry_add_test_dir(unit unit)
+slurry_add_test_dir(validation validation)
+slurry_add_test_dir(regression regression)
