@@ -31,7 +31,9 @@ std::string describe(const toml::node& n) {
   if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
   else if (n.is_array()) os << *n.as_array();
   else if (n.is_table()) os << "{table}";
-  else os << n;
+  else n.visit([&os](const auto& v) {
+    if constexpr (toml::is_value<decltype(v)>) os << v;
+  });
   return os.str();
 }
 
@@ -178,9 +180,9 @@ const std::vector<Param>& schema() {
                  [](Case& c, const toml::node& n, const std::string& k) { c.domain.shear_rate = read_number(n, Dimension::Rate, k); },
                  [](const Case& c) { return num(c.nominal_shear_rate()); }});
     // [fluid]
-    p.push_back({"fluid", "model", "", "\"prescribed\" or \"resolved\"",
-                 "fluid velocity: the ideal simple shear u = gamma-dot z e_x, or solved (VANS, Eqs. 1-2)",
-                 [](Case& c, const toml::node& n, const std::string& k) { c.fluid.model = read_string(n, k, {"prescribed", "resolved"}); },
+    p.push_back({"fluid", "model", "", "\"prescribed\", \"resolved\" or \"none\"",
+                 "fluid velocity: the ideal simple shear u = gamma-dot z e_x, solved (VANS, Eqs. 1-2), or no fluid (dry granular)",
+                 [](Case& c, const toml::node& n, const std::string& k) { c.fluid.model = read_string(n, k, {"prescribed", "resolved", "none"}); },
                  [](const Case& c) { return quote(c.fluid.model); }});
     p.push_back(NUM("fluid", "viscosity", Viscosity, "> 0", "ambient fluid viscosity eta_e", fluid.viscosity));
     p.push_back(NUM("fluid", "density", Density, "> 0", "fluid density rho_e", fluid.density));

@@ -1,0 +1,51 @@
+// `slurry run [CASE.toml] [--set key=value]... [--threads N] [--out DIR]`
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "slurry/app/commands.hpp"
+#include "slurry/core/case.hpp"
+#include "slurry/sim/run.hpp"
+
+namespace slurry {
+
+void add_run_command(CLI::App& app) {
+  struct Opts {
+    std::string file;
+    std::vector<std::string> sets;
+    int threads = 0;
+    std::string out;
+    bool force = false, quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* cmd = app.add_subcommand("run", "run one case (without CASE: the built-in demo case, about a minute)");
+  cmd->add_option("case", o->file, "case file (TOML)");
+  cmd->add_option("--set", o->sets, "override a key: --set particles.friction=0 (repeatable)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--out", o->out, "output folder (default: the case's run.output)");
+  cmd->add_flag("--force", o->force, "run even if the time step is above the critical one");
+  cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+  cmd->callback([o] {
+    const Case c = o->file.empty() ? apply_overrides(default_case(), o->sets) : load_case(o->file, o->sets);
+    RunOptions ro;
+    ro.out = o->out.empty() ? c.run.output : o->out;
+    ro.threads = o->threads;
+    ro.force = o->force;
+    ro.progress = !o->quiet;
+    const RunResult r = run_case(c, ro);
+    std::cout << fmt::format(
+        "{}: phi = {:.3f}, shear rate = {:.4g} 1/s, {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n",
+        c.run.name, c.particles.volume_fraction, c.nominal_shear_rate(), r.n_particles, r.steps, r.wall_seconds,
+        r.particle_steps_per_second);
+    std::cout << fmt::format("relative viscosity eta_r = {:.4g} +- {:.2g}\n", r.eta_r, r.eta_r_err);
+    std::cout << fmt::format("  contributions: fluid (Batchelor-Green) {:.4g}, contact {:.4g}, repulsion {:.4g}, "
+                             "lubrication {:.4g}\n",
+                             r.fluid, r.contact, r.repulsion, r.lubrication);
+    std::cout << fmt::format("  from the top-wall stress: {:.4g}\n", r.eta_r_wall);
+    std::cout << "results in " << ro.out.string() << "/ (summary.json, timeseries.csv, profiles.csv, case.toml)\n";
+  });
+}
+
+}  // namespace slurry

@@ -1,0 +1,27 @@
+#pragma once
+// Di Felice's drag coefficient, Eqs. (20)-(23), written so that it is finite at zero slip.
+// beta = (pi a^2) (1/2) rho |w| C_D(Re) eps^(2-chi), Re = eps rho |w| 2a / eta,
+// C_D = (0.63 + 4.8/sqrt(Re))^2, chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2).
+// Expanding |w| C_D = 0.63^2 |w| + 2(0.63)(4.8) |w|/sqrt(Re) + 4.8^2 |w|/Re removes the 1/Re:
+// at |w| -> 0, beta -> 5.76 pi eta a eps^(1-3.7) (0.96 of Stokes' 6 pi eta a, times eps^-2.7).
+#include <cmath>
+
+namespace slurry {
+
+inline double di_felice_chi(double reynolds) {
+  if (!(reynolds > 0)) return 3.7;  // log10(Re) -> -inf: the exponential vanishes
+  const double t = 1.5 - std::log10(reynolds);
+  return 3.7 - 0.65 * std::exp(-0.5 * t * t);
+}
+
+// Drag coefficient beta (kg/s) of one particle of radius a, slip speed |u_e - u_p| = slip,
+// fluid volume fraction eps.
+inline double di_felice_beta(double a, double slip, double eps, double fluid_density, double viscosity) {
+  const double reynolds = eps * fluid_density * slip * 2.0 * a / viscosity;
+  const double w_over_re = viscosity / (eps * fluid_density * 2.0 * a);   // |w| / Re
+  const double w_over_sqrt_re = std::sqrt(slip * w_over_re);              // |w| / sqrt(Re)
+  const double w_cd = 0.63 * 0.63 * slip + 2.0 * 0.63 * 4.8 * w_over_sqrt_re + 4.8 * 4.8 * w_over_re;
+  return M_PI * a * a * 0.5 * fluid_density * w_cd * std::pow(eps, 2.0 - di_felice_chi(reynolds));
+}
+
+}  // namespace slurry

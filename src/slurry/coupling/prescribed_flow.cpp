@@ -1,0 +1,44 @@
+#include "slurry/coupling/prescribed_flow.hpp"
+
+#include <cmath>
+
+#include "slurry/coupling/drag.hpp"
+
+namespace slurry {
+
+void PrescribedShearFlow::update_drag_coefficients(const ParticleSet& p, std::vector<double>& beta) const {
+  const std::size_t n = p.size();
+  beta.resize(n);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 slip{velocity_x(p.z[i]) - p.vx[i], -p.vy[i], -p.vz[i]};
+    beta[i] = di_felice_beta(p.radius[i], norm(slip), eps_, rho_, eta_);
+  }
+}
+
+Vec3 PrescribedShearFlow::add_forces(ParticleSet& p, const std::vector<double>& beta) const {
+  const std::size_t n = p.size();
+  const bool gravity = g_.x != 0 || g_.y != 0 || g_.z != 0;
+  double dx = 0, dy = 0, dz = 0;
+#pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double b = beta[i];
+    const double fx = b * (velocity_x(p.z[i]) - p.vx[i]), fy = -b * p.vy[i], fz = -b * p.vz[i];
+    p.fx[i] += fx;
+    p.fy[i] += fy;
+    p.fz[i] += fz;
+    dx += fx;
+    dy += fy;
+    dz += fz;
+    if (gravity) {
+      // (m - V rho_e) g = m (1 - rho_e/rho_p) g
+      const double m_net = (1.0 / p.inv_mass[i]) * (1.0 - rho_ / rho_p_);
+      p.fx[i] += m_net * g_.x;
+      p.fy[i] += m_net * g_.y;
+      p.fz[i] += m_net * g_.z;
+    }
+  }
+  return {dx, dy, dz};
+}
+
+}  // namespace slurry

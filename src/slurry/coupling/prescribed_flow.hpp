@@ -1,0 +1,39 @@
+#pragma once
+// fluid.model = "prescribed": the ideal simple shear u = gamma-dot (z - z0) e_x of the paper's
+// comparison models (z0 = 0 between walls, so u = 0 at the fixed wall; Lz/2 for Lees-Edwards).
+// Drag per Eq. (18), f = beta (u(z_r) - u_r), with Di Felice's beta (Eqs. 20-23) at the box's
+// mean phi. beta is frozen between couplings (every dt_CFD), as a CFD-DEM code holds the fluid
+// fields between couplings; f is evaluated every DEM step from the half-step velocity.
+#include <vector>
+
+#include "slurry/core/vec3.hpp"
+#include "slurry/particles/particle_set.hpp"
+
+namespace slurry {
+
+class PrescribedShearFlow {
+ public:
+  PrescribedShearFlow() = default;
+  PrescribedShearFlow(double shear_rate, double z0, double phi, double fluid_density, double viscosity, Vec3 gravity,
+                      double particle_density)
+      : shear_rate_(shear_rate), z0_(z0), eps_(1.0 - phi), rho_(fluid_density), eta_(viscosity), g_(gravity),
+        rho_p_(particle_density) {}
+
+  double velocity_x(double z) const { return shear_rate_ * (z - z0_); }
+  double shear_rate() const { return shear_rate_; }
+  double void_fraction() const { return eps_; }
+
+  // Di Felice beta of every particle from its current slip (coupling steps).
+  void update_drag_coefficients(const ParticleSet& p, std::vector<double>& beta) const;
+
+  // Adds drag, weight and buoyancy (-V_p rho_e g: the hydrostatic part of -V_p div S*, Eq. 14).
+  // Returns the total drag force on the particles (momentum taken from the imposed flow).
+  Vec3 add_forces(ParticleSet& p, const std::vector<double>& beta) const;
+
+ private:
+  double shear_rate_ = 0, z0_ = 0, eps_ = 1, rho_ = 1e3, eta_ = 1e-3;
+  Vec3 g_{};
+  double rho_p_ = 1e3;
+};
+
+}  // namespace slurry

@@ -1,0 +1,44 @@
+#pragma once
+// The simulation box: periodic in x and y; in z either flat walls at z = 0 (fixed) and z = Lz
+// (moving in x), or Lees-Edwards periodic images displaced in x by the accumulated shear.
+#include <cmath>
+
+#include "slurry/core/vec3.hpp"
+
+namespace slurry {
+
+struct Box {
+  Vec3 L;                      // Lx, Ly, Lz
+  bool lees_edwards = false;   // periodic in z with sheared images
+  double le_offset = 0;        // x-displacement of the image above (+Lz), in [0, Lx)
+  double le_velocity = 0;      // x-velocity of the image above, gamma-dot Lz
+
+  // Minimum-image separation d = x_s - x_r; `zshift` gets -1, 0 or +1: the z-image of s used
+  // (its velocity then differs by zshift * le_velocity in x).
+  Vec3 minimum_image(Vec3 d, int& zshift) const {
+    zshift = 0;
+    if (lees_edwards) {
+      if (d.z > 0.5 * L.z) { d.z -= L.z; d.x -= le_offset; zshift = -1; }
+      else if (d.z < -0.5 * L.z) { d.z += L.z; d.x += le_offset; zshift = 1; }
+    }
+    d.x -= L.x * std::nearbyint(d.x / L.x);
+    d.y -= L.y * std::nearbyint(d.y / L.y);
+    return d;
+  }
+
+  // Wraps a position into the primary box; for Lees-Edwards, a crossing in z shifts x by the
+  // offset and returns the x-velocity change (-+ le_velocity) through dvx.
+  void wrap(double& x, double& y, double& z, double& dvx) const {
+    dvx = 0;
+    if (lees_edwards) {
+      if (z >= L.z) { z -= L.z; x -= le_offset; dvx = -le_velocity; }
+      else if (z < 0) { z += L.z; x += le_offset; dvx = le_velocity; }
+    }
+    x -= L.x * std::floor(x / L.x);
+    y -= L.y * std::floor(y / L.y);
+    if (x >= L.x) x -= L.x;  // floor round-off at the upper edge
+    if (y >= L.y) y -= L.y;
+  }
+};
+
+}  // namespace slurry

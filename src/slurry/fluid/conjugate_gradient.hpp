@@ -1,0 +1,77 @@
+#pragma once
+// Matrix-free preconditioned conjugate gradient on the fluid grid, shared by the pressure
+// projection and the implicit momentum predictor. The operator is a callable
+// apply(p, q): q = A p on the unknowns (it may fill p's halo first); the preconditioner is the
+// inverse diagonal (Jacobi). Unknowns are the owned (i, j) and k in [k_begin, k_end); entries
+// outside stay untouched. Stopping: max|b - A x| <= threshold (the max norm, because mass
+// conservation is judged cell by cell). Dot products and norms go through FluidGrid::sum/max,
+// i.e. through the global reductions.
+#include <cmath>
+#include <vector>
+
+#include "slurry/fluid/fluid_grid.hpp"
+
+namespace slurry {
+
+struct KrylovStats {
+  int iterations = 0;
+  double residual = 0;   // max |b - A x| at exit
+  double threshold = 0;  // the stopping threshold used
+  bool converged = false;
+};
+
+struct KrylovWork {
+  std::vector<double> r, z, p, q;
+  void resize(std::size_t n) {
+    r.assign(n, 0.0); z.assign(n, 0.0); p.assign(n, 0.0); q.assign(n, 0.0);
+  }
+};
+
+template <class Apply>
+KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&& apply,
+                              const std::vector<double>& inv_diag, const std::vector<double>& b,
+                              std::vector<double>& x, double threshold, int max_iterations,
+                              KrylovWork& w) {
+  KrylovStats st;
+  st.threshold = threshold;
+  if (w.r.size() != g.storage_size()) w.resize(g.storage_size());
+  // r = b - A x
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = x[c]; });
+  apply(w.p, w.q);
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.r[c] = b[c] - w.q[c]; });
+  st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); });
+  if (!(st.residual > threshold)) {
+    st.converged = std::isfinite(st.residual);
+    return st;
+  }
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) {
+    w.z[c] = inv_diag[c] * w.r[c];
+    w.p[c] = w.z[c];
+  });
+  double rz = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.r[c] * w.z[c]; });
+  for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
+    apply(w.p, w.q);
+    const double pq = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.p[c] * w.q[c]; });
+    if (!(pq > 0)) break;  // breakdown (or NaN): report not converged
+    const double alpha = rz / pq;
+    g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) {
+      x[c] += alpha * w.p[c];
+      w.r[c] -= alpha * w.q[c];
+    });
+    st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); });
+    if (st.residual <= threshold) {
+      st.converged = true;
+      return st;
+    }
+    g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.z[c] = inv_diag[c] * w.r[c]; });
+    const double rz_new = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.r[c] * w.z[c]; });
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c] + beta * w.p[c]; });
+  }
+  st.iterations = std::min(st.iterations, max_iterations);
+  st.converged = false;
+  return st;
+}
+
+}  // namespace slurry

@@ -1,0 +1,351 @@
+#include "slurry/fluid/fluid_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <fmt/core.h>
+
+#include "slurry/core/error.hpp"
+#include "slurry/fluid/boundary_conditions.hpp"
+#include "slurry/fluid/convection.hpp"
+#include "slurry/fluid/mixture_viscosity.hpp"
+#include "slurry/fluid/viscous_stress.hpp"
+
+namespace slurry {
+
+namespace {
+
+bool finite3(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+std::string cell_key(const std::string& what, const FluidGrid& g, std::size_t n) {
+  const std::size_t nx = static_cast<std::size_t>(g.nx()), ny = static_cast<std::size_t>(g.ny());
+  return fmt::format("{}[cell {},{},{}]", what, n % nx, (n / nx) % ny, n / (nx * ny));
+}
+
+void make_vector(FaceVector& v, std::size_t n) {
+  for (auto& c : v) c.assign(n, 0.0);
+}
+
+}  // namespace
+
+FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver)
+    : params_((validate(params), params)), grid_(params.box_size, params.cells),
+      pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<JacobiPcgPressureSolver>()) {
+  const std::size_t n = grid_.storage_size();
+  f_.void_fraction.assign(n, 1.0);
+  f_.void_fraction_old.assign(n, 1.0);
+  f_.pressure.assign(n, 0.0);
+  f_.drag_coefficient.assign(n, 0.0);
+  make_vector(f_.solid_velocity, n);
+  make_vector(f_.body_force, n);
+  make_vector(f_.velocity, n);
+  eta_extra_.assign(n, 0.0);
+  mu_eff_.assign(n, 0.0);
+  for (FaceVector* v : {&eps_face_, &eps_face_old_, &drag_face_, &solid_face_, &force_face_, &a_, &mixture_,
+                        &mass_flux_, &predicted_, &rhs_, &explicit_, &scratch_, &inv_diag_, &coeff_})
+    make_vector(*v, n);
+  divergence_.assign(n, 0.0);
+  dp_.assign(n, 0.0);
+  work_.resize(n);
+  for (int d = 0; d < 3; ++d) fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, params_.top_wall_velocity[d]);
+  update_phase_coefficients(1.0);
+  update_mixture_velocity();
+}
+
+void FluidSolver::set_phase_fields(std::span<const double> eps, std::span<const double> drag,
+                                   std::span<const Vec3> solid) {
+  const std::size_t n = grid_.owned_cells();
+  if (eps.size() != n || drag.size() != n || solid.size() != n)
+    throw InputError("fluid phase fields", fmt::format("{}, {}, {} values", eps.size(), drag.size(), solid.size()),
+                     fmt::format("one value per fluid cell ({})", n));
+  for (std::size_t c = 0; c < n; ++c) {
+    if (!(eps[c] > 0.0 && eps[c] <= 1.0))
+      throw InputError(cell_key("void_fraction", grid_, c), fmt::format("{:g}", eps[c]), "in (0, 1]");
+    if (!(std::isfinite(drag[c]) && drag[c] >= 0.0))
+      throw InputError(cell_key("drag_coefficient", grid_, c), fmt::format("{:g}", drag[c]),
+                       "finite and >= 0 (kg m^-3 s^-1)");
+    if (!finite3(solid[c]))
+      throw InputError(cell_key("solid_velocity", grid_, c), "non-finite", "finite (m/s)");
+  }
+  grid_.for_each(0, grid_.nz(), [&](int i, int j, int k, std::size_t P) {
+    const std::size_t c = grid_.packed_index(i, j, k);
+    f_.void_fraction[P] = eps[c];
+    f_.drag_coefficient[P] = drag[c];
+    f_.solid_velocity[0][P] = solid[c].x;
+    f_.solid_velocity[1][P] = solid[c].y;
+    f_.solid_velocity[2][P] = solid[c].z;
+  });
+  if (!phase_set_) {
+    f_.void_fraction_old = f_.void_fraction;
+    phase_set_ = true;
+  }
+}
+
+void FluidSolver::set_uniform_phase(double eps, double drag, Vec3 solid) {
+  const std::size_t n = grid_.owned_cells();
+  std::vector<double> e(n, eps), b(n, drag);
+  std::vector<Vec3> u(n, solid);
+  set_phase_fields(e, b, u);
+}
+
+void FluidSolver::set_body_force(std::span<const Vec3> force) {
+  const std::size_t n = grid_.owned_cells();
+  if (force.size() != n)
+    throw InputError("fluid body force", fmt::format("{} values", force.size()),
+                     fmt::format("one value per fluid cell ({})", n));
+  for (std::size_t c = 0; c < n; ++c)
+    if (!finite3(force[c])) throw InputError(cell_key("body_force", grid_, c), "non-finite", "finite (N/m^3)");
+  grid_.for_each(0, grid_.nz(), [&](int i, int j, int k, std::size_t P) {
+    const std::size_t c = grid_.packed_index(i, j, k);
+    f_.body_force[0][P] = force[c].x;
+    f_.body_force[1][P] = force[c].y;
+    f_.body_force[2][P] = force[c].z;
+  });
+}
+
+void FluidSolver::set_top_wall_velocity(Vec3 velocity) {
+  FluidParams p = params_;
+  p.top_wall_velocity = velocity;
+  validate(p);
+  params_ = p;
+  for (int d = 0; d < 2; ++d) fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, velocity[d]);
+  update_mixture_velocity();
+}
+
+void FluidSolver::initialise_simple_shear() {
+  const double Lz = grid_.length(2);
+  for (int d = 0; d < 2; ++d) {
+    const double U = params_.top_wall_velocity[d];
+    grid_.for_each(0, grid_.nz(), [&](int, int, int k, std::size_t P) {
+      f_.velocity[d][P] = U * grid_.cell_centre(2, k) / Lz;
+    });
+    fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, U);
+  }
+  grid_.for_each(0, grid_.nz(), [&](int, int, int, std::size_t P) { f_.velocity[2][P] = 0.0; });
+  fill_velocity_halo(grid_, 2, f_.velocity[2], 0.0, 0.0);
+  update_mixture_velocity();
+}
+
+// Cell and face coefficients at the new time level t^{n+1}.
+void FluidSolver::update_phase_coefficients(double dt) {
+  const FluidGrid& g = grid_;
+  fill_cell_halo(g, f_.void_fraction);
+  fill_cell_halo(g, f_.void_fraction_old);
+  fill_cell_halo(g, f_.drag_coefficient);
+  for (int d = 0; d < 3; ++d) {
+    fill_cell_halo_linear(g, f_.solid_velocity[d]);
+    fill_cell_halo(g, f_.body_force[d]);
+  }
+  const double eta = params_.viscosity;
+  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) {
+    const double eps = f_.void_fraction[P], phi = 1.0 - eps;
+    const double eta_bg = batchelor_green_viscosity(phi, eta, params_.bg_D, params_.bg_F);  // Eq. (42)
+    eta_extra_[P] = eta_bg - eta;            // particle-presence part, Eq. (39) extended
+    mu_eff_[P] = eta * eps + eta_extra_[P];  // = eta_BG - phi eta_e: the implicit part
+  });
+  fill_cell_halo(g, eta_extra_);
+  fill_cell_halo(g, mu_eff_);
+  const double rho = params_.density;
+  for (int d = 0; d < 3; ++d) {
+    cell_to_faces(g, d, f_.void_fraction, eps_face_[d]);
+    cell_to_faces(g, d, f_.void_fraction_old, eps_face_old_[d]);
+    cell_to_faces(g, d, f_.drag_coefficient, drag_face_[d]);
+    cell_to_faces(g, d, f_.solid_velocity[d], solid_face_[d]);
+    cell_to_faces(g, d, f_.body_force[d], force_face_[d]);
+    std::vector<double>& a = a_[d];
+    std::vector<double>& c = coeff_[d];
+    const std::vector<double>& ef = eps_face_[d];
+    const std::vector<double>& bf = drag_face_[d];
+    // a = rho/dt + n beta / eps: time derivative and point-implicit drag of the momentum
+    // equation divided by eps; the projection's face coefficient is eps / a.
+    g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+      a[P] = rho / dt + bf[P] / ef[P];
+      c[P] = ef[P] / a[P];
+    });
+    g.fill_periodic(a);
+    g.fill_periodic(c);  // z-wall faces keep c = 0: no flux through the walls
+  }
+}
+
+// Mixture velocity <u>_v = eps <u>_e + phi <u>_p on the faces, Eq. (38), halo included.
+void FluidSolver::update_mixture_velocity() {
+  const std::size_t n = grid_.storage_size();
+  for (int d = 0; d < 3; ++d) {
+    const std::vector<double>& ef = eps_face_[d];
+    const std::vector<double>& u = f_.velocity[d];
+    const std::vector<double>& up = solid_face_[d];
+    std::vector<double>& v = mixture_[d];
+    for (std::size_t P = 0; P < n; ++P) v[P] = ef[P] * u[P] + (1.0 - ef[P]) * up[P];
+  }
+  // Neither phase crosses the walls.
+  const int nz = grid_.nz();
+  for (int j = -1; j <= grid_.ny(); ++j)
+    for (int i = -1; i <= grid_.nx(); ++i) {
+      mixture_[2][grid_.index(i, j, 0)] = 0.0;
+      mixture_[2][grid_.index(i, j, nz)] = 0.0;
+    }
+}
+
+void FluidSolver::step(double dt) {
+  if (!(std::isfinite(dt) && dt > 0))
+    throw InputError("fluid.time_step", fmt::format("{:g}", dt), "a positive time step (s)");
+  const FluidGrid& g = grid_;
+  const double rho = params_.density, eta = params_.viscosity;
+  const Vec3 top = params_.top_wall_velocity;
+
+  update_phase_coefficients(dt);
+  update_mixture_velocity();  // with u^n and eps^{n+1}
+  const std::size_t n = g.storage_size();
+  if (params_.convection)
+    for (int d = 0; d < 3; ++d)
+      for (std::size_t P = 0; P < n; ++P) mass_flux_[d][P] = eps_face_old_[d][P] * f_.velocity[d][P];
+
+  // 1. Predictor, Eq. (2) divided by eps_f^{n+1}:
+  //    (rho/dt + n beta/eps) u* - L(u*) = rho eps^n/eps^{n+1} u^n/dt - C^n/eps - grad p^n
+  //        + [div tau - L](u^n) + rho g + f_b/eps + (n beta/eps) u_p
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = g.stride(d);
+    const double hd = g.h(d);
+    stress_divergence(g, d, eta, eta_extra_, f_.velocity, mixture_, explicit_[d]);
+    implicit_viscous_term(g, d, mu_eff_, f_.velocity[d], scratch_[d]);
+    std::vector<double>& rhs = rhs_[d];
+    if (params_.convection) convective_term(g, d, rho, mass_flux_, f_.velocity, rhs);
+    const bool conv = params_.convection;
+    const std::vector<double>& u = f_.velocity[d];
+    const std::vector<double>& ef = eps_face_[d];
+    const std::vector<double>& eo = eps_face_old_[d];
+    const std::vector<double>& bf = drag_face_[d];
+    const std::vector<double>& up = solid_face_[d];
+    const std::vector<double>& fb = force_face_[d];
+    const std::vector<double>& p = f_.pressure;
+    const std::vector<double>& ex = explicit_[d];
+    const std::vector<double>& im = scratch_[d];
+    const double gd = params_.gravity[d];
+    g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+      const double conv_term = conv ? rhs[P] : 0.0;
+      const double ie = 1.0 / ef[P];
+      rhs[P] = rho * eo[P] * ie * u[P] / dt - conv_term * ie - (p[P] - p[P - sd]) / hd + (ex[P] - im[P]) +
+               rho * gd + fb[P] * ie + bf[P] * ie * up[P];
+      predicted_[d][P] = u[P];
+    });
+    add_wall_velocity_terms(g, d, mu_eff_, 0.0, top[d], rhs);
+  }
+  for (int d = 0; d < 3; ++d) {
+    const int kb = velocity_k_begin(d), ke = velocity_k_end(g, d);
+    momentum_inverse_diagonal(g, d, mu_eff_, a_[d], inv_diag_[d]);
+    const std::vector<double>& rhs = rhs_[d];
+    const std::vector<double>& a = a_[d];
+    const std::vector<double>& u = f_.velocity[d];
+    const double scale = g.max(kb, ke, [&](int, int, int, std::size_t P) {
+      return std::max(std::abs(rhs[P]), std::abs(a[P] * u[P]));
+    });
+    auto apply = [&](std::vector<double>& x, std::vector<double>& q) {
+      apply_momentum_operator(g, d, mu_eff_, a_[d], x, q);
+    };
+    stats_.momentum[d] = preconditioned_cg(g, kb, ke, apply, inv_diag_[d], rhs, predicted_[d],
+                                           params_.momentum_tolerance * scale, params_.max_iterations, work_);
+    if (!stats_.momentum[d].converged)
+      throw RuntimeFailure(fmt::format("fluid momentum solve (component {}) did not converge: residual {:g} > {:g} "
+                                       "after {} iterations", "xyz"[d], stats_.momentum[d].residual,
+                                       stats_.momentum[d].threshold, stats_.momentum[d].iterations));
+    fill_velocity_halo(g, d, predicted_[d], 0.0, top[d]);
+  }
+
+  // 2. Projection: div( eps/a grad dp ) = div(eps_f u*) + (eps^{n+1} - eps^n)/dt, Eq. (1).
+  double flux_scale = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const std::vector<double>& us = predicted_[d];
+    const std::vector<double>& ef = eps_face_[d];
+    const double hd = g.h(d);
+    flux_scale = std::max(flux_scale, g.max(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+                            return std::abs(ef[P] * us[P]) / hd;
+                          }));
+  }
+  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) {
+    double b = (f_.void_fraction[P] - f_.void_fraction_old[P]) / dt;
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t sd = g.stride(d);
+      b += (eps_face_[d][P + sd] * predicted_[d][P + sd] - eps_face_[d][P] * predicted_[d][P]) / g.h(d);
+    }
+    divergence_[P] = b;
+  });
+  // The periodic/Neumann problem is solvable only for a zero-mean right-hand side; the mean is
+  // the rate of change of the total fluid volume, zero when the phase fields conserve it.
+  stats_.volume_change_rate = remove_mean(g, divergence_);
+  const double b_max = g.max(0, g.nz(), [&](int, int, int, std::size_t P) { return std::abs(divergence_[P]); });
+  pressure_solver_->set_coefficients(g, coeff_);
+  std::fill(dp_.begin(), dp_.end(), 0.0);
+  stats_.pressure = pressure_solver_->solve(divergence_, dp_, params_.pressure_tolerance * std::max(b_max, flux_scale),
+                                            params_.max_iterations);
+  if (!stats_.pressure.converged)
+    throw RuntimeFailure(fmt::format("fluid pressure solve did not converge: residual {:g} > {:g} after {} iterations",
+                                     stats_.pressure.residual, stats_.pressure.threshold, stats_.pressure.iterations));
+
+  // 3. Correction u = u* - grad dp / a, p^{n+1} = p^n + dp.
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t sd = g.stride(d);
+    const double hd = g.h(d);
+    std::vector<double>& u = f_.velocity[d];
+    const std::vector<double>& us = predicted_[d];
+    const std::vector<double>& a = a_[d];
+    g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+      u[P] = us[P] - (dp_[P] - dp_[P - sd]) / (hd * a[P]);
+    });
+    fill_velocity_halo(g, d, u, 0.0, top[d]);
+  }
+  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { f_.pressure[P] += dp_[P]; });
+  remove_mean(g, f_.pressure);
+  fill_cell_halo(g, f_.pressure);
+
+  // 4. Measure Eq. (1) on the new state, cell by cell.
+  stats_.mass_residual = g.max(0, g.nz(), [&](int, int, int, std::size_t P) {
+    double r = (f_.void_fraction[P] - f_.void_fraction_old[P]) / dt;
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t sd = g.stride(d);
+      r += (eps_face_[d][P + sd] * f_.velocity[d][P + sd] - eps_face_[d][P] * f_.velocity[d][P]) / g.h(d);
+    }
+    return std::abs(r);
+  });
+  const double u_max = g.max(0, g.nz(), [&](int, int, int, std::size_t P) {
+    return std::abs(f_.velocity[0][P]) + std::abs(f_.velocity[1][P]) + std::abs(f_.velocity[2][P]);
+  });
+  if (!std::isfinite(stats_.mass_residual) || !std::isfinite(u_max))
+    throw RuntimeFailure(fmt::format("fluid state is not finite after step {} (t = {:g} s)", steps_ + 1, time_ + dt));
+  update_mixture_velocity();
+  f_.void_fraction_old = f_.void_fraction;
+  time_ += dt;
+  ++steps_;
+}
+
+double FluidSolver::wall_shear_stress(int d, bool top) const {
+  return slurry::wall_shear_stress(grid_, d, top, params_.viscosity, eta_extra_, f_.velocity, mixture_);
+}
+
+double FluidSolver::max_stable_time_step() const {
+  const FluidGrid& g = grid_;
+  const double rho = params_.density;
+  const double mu_max = g.max(0, g.nz(), [&](int, int, int, std::size_t P) { return eta_extra_[P] + params_.viscosity; });
+  const double mu_min = -g.max(0, g.nz(), [&](int, int, int, std::size_t P) { return -mu_eff_[P]; });
+  const double h = g.min_spacing();
+  double dt = 0.25 * rho * h * h / (3.0 * mu_max);  // explicit deferred viscous correction
+  if (params_.convection) {
+    const double courant = g.max(0, g.nz(), [&](int, int, int, std::size_t P) {
+      return std::abs(f_.velocity[0][P]) / g.h(0) + std::abs(f_.velocity[1][P]) / g.h(1) +
+             std::abs(f_.velocity[2][P]) / g.h(2);
+    });
+    const double u2 = g.max(0, g.nz(), [&](int, int, int, std::size_t P) {
+      return f_.velocity[0][P] * f_.velocity[0][P] + f_.velocity[1][P] * f_.velocity[1][P] +
+             f_.velocity[2][P] * f_.velocity[2][P];
+    });
+    const double u_wall2 = norm2(params_.top_wall_velocity);
+    const double cmax = std::max(courant, std::sqrt(u_wall2) / h);
+    if (cmax > 0) dt = std::min(dt, 0.5 / cmax);
+    const double umax2 = std::max(u2, u_wall2);
+    if (umax2 > 0) dt = std::min(dt, 2.0 * mu_min / (rho * umax2));
+  }
+  return dt;
+}
+
+}  // namespace slurry

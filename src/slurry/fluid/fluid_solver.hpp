@@ -1,0 +1,106 @@
+#pragma once
+// The volume-averaged fluid solver: Eqs. (1) and (2) with the closures of Eqs. (13), (24),
+// (37)-(42) on a staggered grid, periodic in x, y, walls at z = 0 (fixed) and z = Lz (moving).
+//
+// Momentum (Eq. (2) with Eq. (13) substituted; the lubrication presence stress cancels):
+//   d(eps rho u)/dt + div(eps rho u u) = -eps grad p + eps div tau + eps rho g + f_b - n beta (u - u_p)
+// Continuity (Eq. (1)):  d eps/dt + div(eps u) = 0.
+// See docs/physics_fluid.md for the derivation, the discretisation and the equation map.
+//
+// One step (fluid_solver.cpp): implicit viscous/drag predictor per component with the old
+// pressure, then a projection with the face coefficient eps / (rho/dt + n beta/eps) that makes
+// the new velocity satisfy the discrete Eq. (1) to the pressure solver's tolerance.
+#include <array>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "slurry/core/vec3.hpp"
+#include "slurry/fluid/conjugate_gradient.hpp"
+#include "slurry/fluid/fluid_fields.hpp"
+#include "slurry/fluid/fluid_grid.hpp"
+#include "slurry/fluid/fluid_params.hpp"
+#include "slurry/fluid/pressure_solver.hpp"
+
+namespace slurry {
+
+struct FluidStepStats {
+  std::array<KrylovStats, 3> momentum;  // predictor solve per component
+  KrylovStats pressure;
+  double mass_residual = 0;        // max over cells |d eps/dt + div(eps u)| (1/s) after the step
+  double volume_change_rate = 0;   // mean d eps/dt over the domain (1/s): must be ~0 (Eq. 1, walls)
+};
+
+// Averages over x and y at the cell-centre heights.
+struct FluidZProfile {
+  std::vector<double> z, u_x, u_y, void_fraction;
+};
+
+class FluidSolver {
+ public:
+  // Validates the parameters (InputError). The pressure solver defaults to Jacobi-PCG.
+  explicit FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver = nullptr);
+
+  const FluidGrid& grid() const { return grid_; }
+  const FluidParams& params() const { return params_; }
+  const FluidFields& fields() const { return f_; }
+
+  // Phase fields at the new time level, one value per owned cell in packed order
+  // (FluidGrid::packed_index: i fastest, then j, then k): fluid volume fraction eps in (0, 1],
+  // drag coefficient per unit volume n beta >= 0 (kg m^-3 s^-1), solid velocity <u>_p.
+  // The first call also defines the old level (no d eps/dt from the initial state).
+  // Throws InputError for sizes or values out of range.
+  void set_phase_fields(std::span<const double> void_fraction, std::span<const double> drag_coefficient,
+                        std::span<const Vec3> solid_velocity);
+  void set_uniform_phase(double void_fraction, double drag_coefficient, Vec3 solid_velocity);
+  // Additional force density per owned cell (N/m^3), e.g. an imposed pressure gradient.
+  void set_body_force(std::span<const Vec3> force_density);
+  void set_top_wall_velocity(Vec3 velocity);
+  // Fluid velocity u = U_wall z / Lz (ideal simple shear) as the initial state.
+  void initialise_simple_shear();
+
+  // Advances by dt (s). Throws InputError for dt <= 0, RuntimeFailure if a linear solve does
+  // not converge or the state stops being finite.
+  void step(double dt);
+
+  // Fluid velocity at a point, trilinear in each staggered component (periodic in x, y; wall
+  // velocities on the walls; z is clamped to [0, Lz]).
+  Vec3 velocity_at(const Vec3& x) const;
+  // Cell-centred fluid velocity of owned cell (i, j, k) (average of its two faces).
+  Vec3 cell_velocity(int i, int j, int k) const;
+  // max |d eps/dt + div(eps u)| over the cells after the last step (1/s).
+  double mass_residual() const { return stats_.mass_residual; }
+  const FluidStepStats& last_step() const { return stats_; }
+  FluidZProfile z_profile() const;
+  // tau_xz (d = 0) or tau_yz (d = 1) of <S>*_e on a wall, averaged over it (Pa), for the state
+  // after the last step.
+  double wall_shear_stress(int d, bool top) const;
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  // Largest dt for which the explicit parts (convection, deferred viscous correction) are
+  // stable by the usual estimates (advective CFL 0.5, diffusive number 0.25 with mu_max).
+  // The implicit parts (viscous Laplacian, drag) have no limit.
+  double max_stable_time_step() const;
+
+ private:
+  void update_phase_coefficients(double dt);
+  void update_mixture_velocity();
+
+  FluidParams params_;
+  FluidGrid grid_;
+  FluidFields f_;
+  std::unique_ptr<PressureSolver> pressure_solver_;
+  bool phase_set_ = false;
+  double time_ = 0;
+  long steps_ = 0;
+  FluidStepStats stats_;
+
+  // Work arrays (allocated once: no allocation in step()).
+  std::vector<double> eta_extra_, mu_eff_;            // cells: eta_BG - eta_e, eta_BG - phi eta_e
+  FaceVector eps_face_, eps_face_old_, drag_face_, solid_face_, force_face_;
+  FaceVector a_, mixture_, mass_flux_, predicted_, rhs_, explicit_, scratch_, inv_diag_, coeff_;
+  std::vector<double> divergence_, dp_;
+  KrylovWork work_;
+};
+
+}  // namespace slurry

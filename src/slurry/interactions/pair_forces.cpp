@@ -1,0 +1,189 @@
+#include "slurry/interactions/pair_forces.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "slurry/interactions/contact.hpp"
+#include "slurry/interactions/repulsion.hpp"
+
+namespace slurry {
+namespace {
+
+inline void add_virial(Tensor3& t, const Vec3& d, const Vec3& f) {
+  const double dv[3] = {d.x, d.y, d.z}, fv[3] = {f.x, f.y, f.z};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) t(i, j) += dv[i] * fv[j];
+}
+
+// The hot loop. kTally: accumulate stresses (sampling steps only, so other steps stay lean).
+template <bool kTally>
+void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+               const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally) {
+  (void)flow;
+  const std::size_t n = p.size();
+  const int ns = static_cast<int>(model.species.size());
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num();
+    double* fx = buf.of(t, 0);
+    double* fy = buf.of(t, 1);
+    double* fz = buf.of(t, 2);
+    double* tx = buf.of(t, 3);
+    double* ty = buf.of(t, 4);
+    double* tz = buf.of(t, 5);
+    std::fill(fx, fx + 6 * n, 0.0);  // the six component arrays of a thread are contiguous
+    PairTally local;
+#pragma omp for schedule(dynamic, 256)
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 xr = p.position(i), vr = p.velocity(i), wr = p.angular_velocity(i);
+      const double ar = p.radius[i];
+      const int sr = p.species[i];
+      Vec3 fr_sum, tr_sum;
+      for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
+        const std::uint32_t j = list.partner[q];
+        const int ss = p.species[j];
+        const PairConstants& c = model.pair[sr][ss];
+        int zs;
+        const Vec3 d = box.minimum_image(p.position(j) - xr, zs);
+        const double dist2 = norm2(d);
+        const double as = p.radius[j];
+        const double reach_dist = ar + as + c.reach;
+        if (dist2 >= reach_dist * reach_dist) {
+          list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
+          continue;
+        }
+        const double dist = std::sqrt(dist2);
+        const Vec3 k = d / dist;          // from r to s
+        const double h = dist - ar - as;  // surface gap
+        Vec3 vs = p.velocity(j);
+        vs.x += zs * box.le_velocity;     // the velocity of the Lees-Edwards image of s
+        const Vec3 v_rel = vr - vs;
+        const Vec3 ws = p.angular_velocity(j);
+        Vec3 f, torque_r, torque_s;
+        if (h < c.contact_gap) {
+          Vec3 shear{list.shear_x[q], list.shear_y[q], list.shear_z[q]};
+          const ContactForce cf = contact_force(c, k, h, ar, as, v_rel, wr, ws, shear, dt);
+          list.shear_x[q] = shear.x;
+          list.shear_y[q] = shear.y;
+          list.shear_z[q] = shear.z;
+          f += cf.force_r;
+          torque_r += cf.torque_r;
+          torque_s += cf.torque_s;
+          if constexpr (kTally) {
+            add_virial(local.virial[kContact], d, cf.force_r);
+            ++local.contacts;
+            local.max_overlap = std::max(local.max_overlap, (c.contact_gap - h) / std::min(ar, as));
+          }
+        } else {
+          list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;  // history resets on separation
+        }
+        if (c.repulsion && h < c.rep.h_cut) {
+          const Vec3 fi = -repulsive_force(c.rep, h) * k;  // Eq. (35): pushes r away from s
+          f += fi;
+          if constexpr (kTally) add_virial(local.virial[kRepulsion], d, fi);
+        }
+        fr_sum += f;
+        tr_sum += torque_r;
+        fx[j] -= f.x;
+        fy[j] -= f.y;
+        fz[j] -= f.z;
+        tx[j] += torque_s.x;
+        ty[j] += torque_s.y;
+        tz[j] += torque_s.z;
+      }
+      fx[i] += fr_sum.x;
+      fy[i] += fr_sum.y;
+      fz[i] += fr_sum.z;
+      tx[i] += tr_sum.x;
+      ty[i] += tr_sum.y;
+      tz[i] += tr_sum.z;
+    }
+    if constexpr (kTally) {
+#pragma omp critical(slurry_pair_tally)
+      *tally += local;
+    }
+    // Sum the thread buffers into the particles (implicit barrier after the loop above).
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      double s[6] = {0, 0, 0, 0, 0, 0};
+      for (int th = 0; th < buf.threads; ++th)
+        for (int c = 0; c < 6; ++c) s[c] += buf.of(th, c)[i];
+      p.fx[i] += s[0];
+      p.fy[i] += s[1];
+      p.fz[i] += s[2];
+      p.tx[i] += s[3];
+      p.ty[i] += s[4];
+      p.tz[i] += s[5];
+    }
+  }
+  (void)ns;
+}
+
+}  // namespace
+
+void add_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                     const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally) {
+  if (buffers.n != p.size() || buffers.threads != omp_get_max_threads())
+    buffers.resize(omp_get_max_threads(), p.size());
+  if (tally) pair_pass<true>(p, list, model, box, flow, dt, buffers, tally);
+  else pair_pass<false>(p, list, model, box, flow, dt, buffers, nullptr);
+}
+
+void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity,
+                     const AmbientShear& flow, double dt, WallTally* tally) {
+  (void)flow;
+  const std::size_t n = p.size();
+  const double Lz = box.L.z;
+  double fbx = 0, fby = 0, fbz = 0, ftx = 0, fty = 0, ftz = 0;
+  long contacts = 0;
+#pragma omp parallel for schedule(static) reduction(+ : fbx, fby, fbz, ftx, fty, ftz, contacts)
+  for (std::size_t i = 0; i < n; ++i) {
+    const PairConstants& c = model.wall[p.species[i]];
+    const double a = p.radius[i];
+    const Vec3 v = p.velocity(i), w = p.angular_velocity(i);
+    for (int top = 0; top < 2; ++top) {
+      // k points from the particle to the wall; the wall moves at (U, 0, 0) (top) or rests.
+      const double h = top ? Lz - p.z[i] - a : p.z[i] - a;
+      double* sx = top ? &p.wt_x[i] : &p.wb_x[i];
+      double* sy = top ? &p.wt_y[i] : &p.wb_y[i];
+      double* sz = top ? &p.wt_z[i] : &p.wb_z[i];
+      if (h >= c.reach) {
+        *sx = *sy = *sz = 0.0;
+        continue;
+      }
+      const Vec3 k{0.0, 0.0, top ? 1.0 : -1.0};
+      const Vec3 v_rel{v.x - (top ? wall_velocity : 0.0), v.y, v.z};
+      Vec3 f, torque;
+      if (h < c.contact_gap) {
+        Vec3 shear{*sx, *sy, *sz};
+        const ContactForce cf = contact_force(c, k, h, a, 0.0, v_rel, w, Vec3{}, shear, dt);
+        *sx = shear.x;
+        *sy = shear.y;
+        *sz = shear.z;
+        f += cf.force_r;
+        torque += cf.torque_r;
+        ++contacts;
+      } else {
+        *sx = *sy = *sz = 0.0;
+      }
+      if (c.repulsion && h < c.rep.h_cut) f += -repulsive_force(c.rep, h) * k;
+      p.fx[i] += f.x;
+      p.fy[i] += f.y;
+      p.fz[i] += f.z;
+      p.tx[i] += torque.x;
+      p.ty[i] += torque.y;
+      p.tz[i] += torque.z;
+      if (top) { ftx += f.x; fty += f.y; ftz += f.z; }
+      else { fbx += f.x; fby += f.y; fbz += f.z; }
+    }
+  }
+  if (tally) {
+    tally->force_bottom = {fbx, fby, fbz};
+    tally->force_top = {ftx, fty, ftz};
+    tally->contacts = contacts;
+  }
+}
+
+}  // namespace slurry

@@ -1,0 +1,35 @@
+#pragma once
+// The one pass over the pair list: contact, repulsion and lubrication from one geometry
+// computation per pair (DESIGN.md §4). The wall pass does the same for each particle against
+// the two flat walls.
+#include "slurry/domain/box.hpp"
+#include "slurry/interactions/force_buffers.hpp"
+#include "slurry/interactions/interaction_model.hpp"
+#include "slurry/neighbors/neighbor_list.hpp"
+#include "slurry/particles/particle_set.hpp"
+#include "slurry/rheology/stress_tally.hpp"
+
+namespace slurry {
+
+// The undisturbed flow that lubrication relative velocities are taken against: simple shear
+// u = shear_rate (z - z0) e_x, rotating at omega = (0, shear_rate/2, 0).
+struct AmbientShear {
+  double shear_rate = 0;
+};
+
+// Adds pair forces and torques to p.f / p.t (which the caller zeroed). With `tally`, also
+// accumulates the pair virial by contribution and the contact count.
+void add_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                     const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally);
+
+struct WallTally {
+  Vec3 force_bottom, force_top;  // force of each wall on the particles
+  long contacts = 0;
+};
+
+// Particle-wall contact (R* = a, m* = m), optional wall repulsion and sphere-wall lubrication.
+// The top wall (z = Lz) moves at wall_velocity in x.
+void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity,
+                     const AmbientShear& flow, double dt, WallTally* tally);
+
+}  // namespace slurry

@@ -1,0 +1,38 @@
+#include "slurry/io/run_outputs.hpp"
+
+#include <fmt/format.h>
+
+namespace slurry {
+
+std::string timeseries_header() {
+  return "strain,time,eta_r,eta_fluid,eta_contact,eta_repulsion,eta_lubrication,eta_r_wall,"
+         "sigma_xz_contact,sigma_xz_repulsion,sigma_xz_lubrication,sigma_xz_fluid,"
+         "pressure_contact,pressure_repulsion,pressure_lubrication,"
+         "wall_top_shear,wall_bottom_shear,contacts_per_particle,wall_contacts,kinetic_energy,max_overlap\n";
+}
+
+std::string timeseries_row(const StressSample& s, const ViscositySample& v) {
+  auto pressure = [&](Contribution c) { return -(s.sigma[c](0, 0) + s.sigma[c](1, 1) + s.sigma[c](2, 2)) / 3.0; };
+  return fmt::format("{:.6g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+                     "{:.6g},{:.6g},{:.6g},{:.6g},{},{:.6g},{:.6g}\n",
+                     s.strain, s.time, v.total(), v.fluid, v.contact, v.repulsion, v.lubrication, v.wall,
+                     s.shear(kContact), s.shear(kRepulsion), s.shear(kLubrication), s.fluid_shear_stress,
+                     pressure(kContact), pressure(kRepulsion), pressure(kLubrication), s.wall_top_shear,
+                     s.wall_bottom_shear, s.contacts_per_particle, s.wall_contacts, s.kinetic_energy, s.max_overlap);
+}
+
+std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz) {
+  std::string out = "z,u_x_fluid,u_x_solid,shear_rate_solid,phi\n";
+  const int nb = solid.bins();
+  const double dz = Lz / nb;
+  for (int b = 0; b < nb; ++b) {
+    // central differences inside, one-sided at the ends
+    const int lo = std::max(0, b - 1), hi = std::min(nb - 1, b + 1);
+    const double gd = hi > lo ? (solid.velocity_x(hi) - solid.velocity_x(lo)) / ((hi - lo) * dz) : 0.0;
+    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", solid.z_center(b), fluid_ux[b], solid.velocity_x(b), gd,
+                       solid.phi(b));
+  }
+  return out;
+}
+
+}  // namespace slurry

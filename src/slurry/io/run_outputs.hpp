@@ -1,0 +1,26 @@
+#pragma once
+// The files of a run folder: timeseries.csv, profiles.csv, summary.json (DESIGN.md §1).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "slurry/rheology/profiles.hpp"
+#include "slurry/sim/simulation.hpp"
+
+namespace slurry {
+
+// Relative-viscosity contributions of one sample: stress / (eta_e gamma-dot).
+struct ViscositySample {
+  double strain = 0;
+  double fluid = 0, contact = 0, repulsion = 0, lubrication = 0;
+  double total() const { return fluid + contact + repulsion + lubrication; }
+  double wall = 0;  // eta_r from the top wall's shear stress
+};
+
+std::string timeseries_header();
+std::string timeseries_row(const StressSample& s, const ViscositySample& v);
+
+// profiles.csv: z, fluid and solid x-velocity, solid shear rate, phi, per z-bin (time-averaged).
+std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz);
+
+}  // namespace slurry

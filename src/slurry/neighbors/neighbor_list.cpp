@@ -1,0 +1,166 @@
+#include "slurry/neighbors/neighbor_list.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace slurry {
+namespace {
+
+inline std::uint64_t pair_key(std::int64_t a, std::int64_t b) {
+  return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b);
+}
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
+  scratch.resize(v.size());
+  for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = v[order[i]];
+  v.swap(scratch);
+}
+
+}  // namespace
+
+void NeighborBuilder::configure(const Box& box, double max_center_cutoff, double skin) {
+  periodic_z_ = box.lees_edwards;
+  for (int d = 0; d < 3; ++d) L_[d] = box.L[d];
+  const double reach = max_center_cutoff + skin;
+  for (int d = 0; d < 3; ++d) {
+    nc_[d] = std::max(1, static_cast<int>(std::floor(box.L[d] / reach)));
+    nc_[d] = std::min(nc_[d], 1 << 10);
+    cell_size_[d] = box.L[d] / nc_[d];
+  }
+  const int ncell = nc_[0] * nc_[1] * nc_[2];
+  stencil_.assign(ncell, {});
+  for (int cz = 0; cz < nc_[2]; ++cz)
+    for (int cy = 0; cy < nc_[1]; ++cy)
+      for (int cx = 0; cx < nc_[0]; ++cx) {
+        std::set<int> cells;
+        for (int dz = -1; dz <= 1; ++dz) {
+          int z = cz + dz;
+          bool across = false;
+          if (z < 0 || z >= nc_[2]) {
+            if (!periodic_z_) continue;
+            z = (z + nc_[2]) % nc_[2];
+            across = true;
+          }
+          for (int dy = -1; dy <= 1; ++dy) {
+            const int y = (cy + dy + nc_[1]) % nc_[1];
+            if (across) {
+              // Lees-Edwards: the image across z is shifted in x by the (changing) offset, so
+              // take the whole x-row there; minimum_image() sorts out the geometry.
+              for (int x = 0; x < nc_[0]; ++x) cells.insert((z * nc_[1] + y) * nc_[0] + x);
+            } else {
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int x = (cx + dx + nc_[0]) % nc_[0];
+                cells.insert((z * nc_[1] + y) * nc_[0] + x);
+              }
+            }
+          }
+        }
+        stencil_[(cz * nc_[1] + cy) * nc_[0] + cx].assign(cells.begin(), cells.end());
+      }
+}
+
+bool NeighborBuilder::needs_rebuild(const ParticleSet& p, const NeighborList& list) const {
+  const std::size_t n = p.size();
+  if (list.x0.size() != n) return true;
+  const double lim2 = 0.25 * list.skin * list.skin;
+  const double Lx = L_[0], Ly = L_[1], Lz = L_[2];
+  const bool pz = periodic_z_;
+  int moved = 0;
+  // Displacements by minimum image: a particle wrapped across a periodic face has not moved.
+#pragma omp parallel for reduction(| : moved) schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    double dx = p.x[i] - list.x0[i], dy = p.y[i] - list.y0[i], dz = p.z[i] - list.z0[i];
+    dx -= Lx * std::nearbyint(dx / Lx);
+    dy -= Ly * std::nearbyint(dy / Ly);
+    if (pz) dz -= Lz * std::nearbyint(dz / Lz);
+    moved |= (dx * dx + dy * dy + dz * dz > lim2) ? 1 : 0;
+  }
+  return moved != 0;
+}
+
+void NeighborBuilder::bin(const ParticleSet& p, const Box& box) {
+  (void)box;
+  const std::size_t n = p.size();
+  const int ncell = nc_[0] * nc_[1] * nc_[2];
+  cell_of_.resize(n);
+  cell_start_.assign(ncell + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    int c[3];
+    const double pos[3] = {p.x[i], p.y[i], p.z[i]};
+    for (int d = 0; d < 3; ++d) c[d] = std::clamp(static_cast<int>(pos[d] / cell_size_[d]), 0, nc_[d] - 1);
+    cell_of_[i] = static_cast<std::uint32_t>((c[2] * nc_[1] + c[1]) * nc_[0] + c[0]);
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (int c = 0; c < ncell; ++c) cell_start_[c + 1] += cell_start_[c];
+}
+
+void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
+                            const std::vector<double>& pair_cut2, int n_species, std::vector<std::uint32_t>& order) {
+  const std::size_t n = p.size();
+
+  // 1. Keep the histories of the pairs in contact, keyed by (lower id, higher id).
+  kept_.clear();
+  for (std::size_t i = 0; i + 1 < list.first.size() && i < n; ++i)
+    for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k)
+      if (list.shear_x[k] != 0 || list.shear_y[k] != 0 || list.shear_z[k] != 0)
+        kept_.push_back({pair_key(p.id[i], p.id[list.partner[k]]), list.shear_x[k], list.shear_y[k], list.shear_z[k]});
+  std::sort(kept_.begin(), kept_.end(), [](const Kept& a, const Kept& b) { return a.key < b.key; });
+
+  // 2. Sort the particles by cell (counting sort) for memory locality in the pair loop.
+  bin(p, box);
+  order.resize(n);
+  {
+    std::vector<std::uint32_t>& fill = sorted_;
+    fill.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  for (auto* v : p.double_arrays()) permute(*v, order, scratch_);
+  permute(p.species, order, scratch_int_);
+  permute(p.id, order, scratch_id_);
+  bin(p, box);  // now cell_of_ is ascending and cell_start_ indexes the sorted particles
+
+  // 3. Pairs within a_r + a_s + reach + skin, listed under the lower id.
+  list.first.assign(n + 1, 0);
+  list.partner.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    list.first[i] = static_cast<std::uint32_t>(list.partner.size());
+    const Vec3 xi = p.position(i);
+    const std::int64_t idi = p.id[i];
+    const int si = p.species[i];
+    for (int c : stencil_[cell_of_[i]]) {
+      for (std::uint32_t j = cell_start_[c]; j < cell_start_[c + 1]; ++j) {
+        if (p.id[j] <= idi) continue;
+        int zs;
+        const Vec3 d = box.minimum_image(p.position(j) - xi, zs);
+        if (norm2(d) < pair_cut2[si * n_species + p.species[j]]) list.partner.push_back(j);
+      }
+    }
+  }
+  list.first[n] = static_cast<std::uint32_t>(list.partner.size());
+
+  // 4. Histories back onto the new list.
+  const std::size_t np = list.partner.size();
+  list.shear_x.assign(np, 0.0);
+  list.shear_y.assign(np, 0.0);
+  list.shear_z.assign(np, 0.0);
+  if (!kept_.empty()) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k) {
+        const std::uint64_t key = pair_key(p.id[i], p.id[list.partner[k]]);
+        auto it = std::lower_bound(kept_.begin(), kept_.end(), key, [](const Kept& a, std::uint64_t b) { return a.key < b; });
+        if (it != kept_.end() && it->key == key) {
+          list.shear_x[k] = it->sx;
+          list.shear_y[k] = it->sy;
+          list.shear_z[k] = it->sz;
+        }
+      }
+  }
+  list.x0 = p.x;
+  list.y0 = p.y;
+  list.z0 = p.z;
+  ++list.builds;
+}
+
+}  // namespace slurry

@@ -1,0 +1,58 @@
+#pragma once
+// Cell list and half pair list with a skin (DESIGN.md §4). A pair (r, s) is listed once, under
+// the particle with the lower global id, so a pair's contact history keeps one orientation
+// whatever the particles' storage order; histories are carried across rebuilds by id.
+#include <cstdint>
+#include <vector>
+
+#include "slurry/domain/box.hpp"
+#include "slurry/particles/particle_set.hpp"
+
+namespace slurry {
+
+struct NeighborList {
+  // CSR layout: partners of particle i are partner[first[i] .. first[i+1]).
+  std::vector<std::uint32_t> first;
+  std::vector<std::uint32_t> partner;
+  // Tangential spring (incremental history, Eq. 28) of each listed pair, for the listed
+  // orientation (the first particle relative to its partner). Zero when not in contact.
+  std::vector<double> shear_x, shear_y, shear_z;
+  std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
+  double skin = 0;
+  double cutoff = 0;               // centre-distance cut-off used for binning (max over pairs)
+  std::uint64_t builds = 0;
+
+  std::size_t pairs() const { return partner.size(); }
+};
+
+class NeighborBuilder {
+ public:
+  // max_center_cutoff: largest a_r + a_s + reach_rs (without skin).
+  void configure(const Box& box, double max_center_cutoff, double skin);
+
+  // True when some particle moved more than half the skin since the last build.
+  bool needs_rebuild(const ParticleSet& p, const NeighborList& list) const;
+
+  // Re-sorts the particles by cell (spatial locality; `order` returns the permutation so that
+  // per-particle arrays held elsewhere can follow), then rebuilds the pair list. `pair_cut`
+  // returns the listing distance of a species pair (a_r + a_s + reach_rs + skin).
+  void build(ParticleSet& p, NeighborList& list, const Box& box, const std::vector<double>& pair_cut2_by_species,
+             int n_species, std::vector<std::uint32_t>& order);
+
+ private:
+  void bin(const ParticleSet& p, const Box& box);
+  int nc_[3] = {1, 1, 1};
+  double cell_size_[3] = {1, 1, 1};
+  bool periodic_z_ = false;
+  double L_[3] = {1, 1, 1};
+  std::vector<std::uint32_t> cell_start_, cell_of_, sorted_;
+  std::vector<std::vector<int>> stencil_;  // unique neighbour cells of each cell
+  // Scratch for history carry-over (kept between builds: no allocation once warm).
+  struct Kept { std::uint64_t key; double sx, sy, sz; };
+  std::vector<Kept> kept_;
+  std::vector<double> scratch_;
+  std::vector<std::int64_t> scratch_id_;
+  std::vector<int> scratch_int_;
+};
+
+}  // namespace slurry

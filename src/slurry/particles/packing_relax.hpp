@@ -1,0 +1,109 @@
+#pragma once
+// Overlap relaxation for the packing generator (internal to packing.cpp and its tests).
+//
+// OverlapRelaxer holds spheres whose radii are a common scale s times their full radii and
+// removes their overlaps by minimising the harmonic overlap energy
+//   E = 1/2 sum_pairs max(0, r_i + r_j - d_ij)^2 + 1/2 sum_i max(0, r_i - z_i)^2 + (top wall)
+// with FIRE (Bitzek et al., PRL 97, 170201, 2006; the 2.0 variant of Guenole et al., Comput.
+// Mater. Sci. 175, 109584, 2020), unit masses. Forces are accumulated per particle over a full
+// Verlet list (Jacobi style: every particle reads the old positions, writes only its own
+// force), and every sum is taken over fixed blocks of particles in a fixed order, so results do
+// not depend on the number of OpenMP threads. No allocation happens per iteration.
+//
+// Units are whatever the caller uses (packing.cpp uses the smallest radius as unit length).
+#include <cstddef>
+#include <vector>
+
+#include "slurry/core/vec3.hpp"
+#include "slurry/particles/packing.hpp"
+#include "slurry/particles/packing_geometry.hpp"
+
+namespace slurry::packing_detail {
+
+// How the radii grow (volume fractions refer to the requested mixture at scale s: phi s^3).
+struct GrowthSchedule {
+  double phi_start = 0.40;         // random centres are placed at this volume fraction (or phi)
+  double phi_step = 0.01;          // increase per growth stage
+  double stage_tolerance = 0.02;   // each stage relaxes until max overlap < this (unit: a_min)
+  std::size_t stage_iterations = 200;   // ... or this many FIRE iterations
+  double phi_liquid = 0.55;        // growth pauses from here ...
+  double phi_liquid_end = 0.62;    // ... to here ...
+  double liquid_every = 0.01;      // ... at this interval, for hard-sphere Monte Carlo ...
+  std::size_t liquid_sweeps = 100; // ... of this many sweeps (0: none)
+  double liquid_shrink = 0.01;     // with the radii scaled by 1 - this during the sweeps
+  std::size_t final_iterations = 100000;  // cap at full size
+  std::size_t stall_window = 1000;  // full size: give up if the energy fell by less than
+  double stall_drop = 0.02;         // this fraction over the last stall_window iterations
+  bool verbose = false;             // progress of each stage on stderr (for tuning)
+};
+
+Packing generate_packing_with(const PackingRequest& request, const GrowthSchedule& schedule);
+
+// Below this many particles the loops run serially: thread start-up and barriers would cost
+// more than the work (and much more on a loaded machine).
+inline constexpr std::size_t kParallelMin = 4096;
+
+struct RelaxResult {
+  double max_overlap = 0;   // largest overlap (pair or wall) at the last force evaluation
+  double energy = 0;        // overlap energy there
+  std::size_t iterations = 0;
+  bool converged = false;   // max_overlap < tolerance
+  bool stalled = false;     // energy stopped falling (jammed at this scale)
+};
+
+class OverlapRelaxer {
+ public:
+  // `skin`: Verlet-list skin; it must satisfy 2 (2 max radius + skin) < each periodic length.
+  OverlapRelaxer(RelaxBox box, std::vector<Vec3> position, std::vector<double> full_radius,
+                 double skin);
+
+  void set_scale(double s);
+  double scale() const { return scale_; }
+
+  // FIRE until the largest overlap is below `tolerance`, `max_iterations` are spent, or (if
+  // stall_window > 0) the energy fell by less than a fraction `min_drop` over the last
+  // stall_window iterations.
+  RelaxResult relax(double tolerance, std::size_t max_iterations, std::size_t stall_window = 0,
+                    double min_drop = 0.0);
+
+  // Moves every centre inside its walls (r <= z <= lz - r); no-op without walls.
+  void clamp_to_walls();
+
+  const std::vector<Vec3>& positions() const { return x_; }
+  void set_positions(std::vector<Vec3> x);
+
+ private:
+  void build_neighbors();
+  void maybe_rebuild();
+  // Forces, per-particle energy, FIRE sums; returns max overlap.
+  double compute_forces(double& energy, double& power, double& f2, double& v2);
+  Vec3 min_image(Vec3 d) const;
+  Vec3 wrap(Vec3 p) const;
+
+  RelaxBox box_;
+  std::size_t n_;
+  std::vector<Vec3> x_, v_, f_, x_ref_;
+  std::vector<double> a_;  // full radii
+  double a_max_ = 0;
+  double scale_ = 1, scale_ref_ = -1;
+  double skin_;
+  bool need_build_ = true;
+  bool parallel_;
+
+  // Verlet list (CSR, full: each pair appears in both rows).
+  std::vector<std::size_t> nb_start_;
+  std::vector<unsigned> nb_;
+  CellList cells_;
+
+  // Fixed-block partial sums (deterministic reductions).
+  static constexpr std::size_t kBlock = 1024;
+  struct Partial { double energy, power, f2, v2, max_overlap; };
+  std::vector<Partial> partial_;
+};
+
+// Largest overlap (pair or wall) by a cell list, in the units of the input; no assumptions on
+// how the positions were made. Used for the final, reported check.
+double max_overlap_of(const RelaxBox& box, const std::vector<Vec3>& position,
+                      const std::vector<double>& radius);
+
+}  // namespace slurry::packing_detail

@@ -1,0 +1,34 @@
+#pragma once
+// Sums of the pair virial by contribution, sigma_ij V = -sum_pairs (x_r - x_s)_i (f_rs)_j, with
+// f_rs the force on r from s (tension positive: a repulsive pair gives a positive pressure);
+// for equal spheres this is Eqs. (17), (44), (45). Divided by V when reported.
+#include <array>
+
+namespace slurry {
+
+enum Contribution { kContact = 0, kRepulsion = 1, kLubrication = 2, kPairContributions = 3 };
+
+struct Tensor3 {
+  std::array<double, 9> v{};
+  double& operator()(int i, int j) { return v[3 * i + j]; }
+  double operator()(int i, int j) const { return v[3 * i + j]; }
+  Tensor3& operator+=(const Tensor3& o) {
+    for (int k = 0; k < 9; ++k) v[k] += o.v[k];
+    return *this;
+  }
+};
+
+struct PairTally {
+  std::array<Tensor3, kPairContributions> virial{};  // not yet divided by V
+  long contacts = 0;                                 // pairs with h < delta_rs
+  double max_overlap = 0;                            // relative to the smaller radius
+
+  PairTally& operator+=(const PairTally& o) {
+    for (int c = 0; c < kPairContributions; ++c) virial[c] += o.virial[c];
+    contacts += o.contacts;
+    if (o.max_overlap > max_overlap) max_overlap = o.max_overlap;
+    return *this;
+  }
+};
+
+}  // namespace slurry

@@ -1,0 +1,172 @@
+#include "slurry/sim/run.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "slurry/analysis/scales.hpp"
+#include "slurry/core/error.hpp"
+#include "slurry/io/atomic_file.hpp"
+#include "slurry/io/run_outputs.hpp"
+#include "slurry/rheology/profiles.hpp"
+#include "slurry/rheology/time_average.hpp"
+#include "slurry/sim/simulation.hpp"
+
+namespace slurry {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string hms(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long t = std::lround(s);
+  if (t >= 3600) return fmt::format("{}h{:02d}m", t / 3600, (t % 3600) / 60);
+  if (t >= 60) return fmt::format("{}m{:02d}s", t / 60, t % 60);
+  return fmt::format("{}s", t);
+}
+
+nlohmann::json value_or_null(const MeanWithError& m) {
+  return m.has_error ? nlohmann::json(m.error) : nlohmann::json(nullptr);
+}
+
+bool finite_sample(const StressSample& s) {
+  for (const auto& t : s.sigma)
+    for (double v : t.v)
+      if (!std::isfinite(v)) return false;
+  return std::isfinite(s.wall_top_shear) && std::isfinite(s.kinetic_energy);
+}
+
+}  // namespace
+
+RunResult run_case(const Case& c, const RunOptions& opt) {
+  const CaseScales scales = compute_scales(c);
+  // Threads: as asked; by default all cores, except for small systems where the per-step
+  // synchronisation costs more than the work (below ~1000 particles per thread).
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  else omp_set_num_threads(std::max(1, std::min(omp_get_num_procs(), static_cast<int>(scales.n_particles / 1000))));
+  check_time_step(c, scales, opt.force);
+
+  // Everything that can refuse the case happens before the output folder exists.
+  const Packing packing = Simulation::make_packing(c);
+  Simulation sim(c, packing);
+
+  namespace fs = std::filesystem;
+  fs::create_directories(opt.out);
+  write_file_atomically(opt.out / "case.toml", to_toml(c));
+
+  const double gd = sim.shear_rate(), dt = sim.time_step(), eta = c.fluid.viscosity;
+  const long total_steps = static_cast<long>(std::ceil(c.run.strain / (gd * dt) - 1e-9));
+  const long sample_every = std::max(1L, std::lround(c.output.every / (gd * dt)));
+  const int bins = c.output.profile_bins > 0 ? c.output.profile_bins : c.domain.cells[2];
+  SolidProfile profile(bins, c.domain.size.z, c.domain.size.x * c.domain.size.y);
+
+  std::vector<double> w_total, w_fluid, w_contact, w_repulsion, w_lubrication, w_wall;
+  std::string timeseries = timeseries_header();
+  const auto t0 = Clock::now();
+  auto last_report = t0;
+  const double norm = 1.0 / (eta * gd);
+  const int threads = omp_get_max_threads();
+
+  if (opt.progress)
+    std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
+                             sim.particles().size(), total_steps, dt, c.run.strain, threads);
+
+  for (long s = 1; s <= total_steps; ++s) {
+    if (s % sample_every == 0 || s == total_steps) {
+      const StressSample smp = sim.step_sampled();
+      if (!finite_sample(smp))
+        throw RuntimeFailure(fmt::format("the stress became non-finite at strain {:.4g} (step {}): the run is "
+                                         "unstable; check particles.time_step with `slurry check`",
+                                         smp.strain, s));
+      ViscositySample v;
+      v.strain = smp.strain;
+      v.fluid = smp.fluid_shear_stress * norm;
+      v.contact = smp.shear(kContact) * norm;
+      v.repulsion = smp.shear(kRepulsion) * norm;
+      v.lubrication = smp.shear(kLubrication) * norm;
+      v.wall = (smp.wall_top_shear + smp.fluid_shear_stress) * norm;
+      timeseries += timeseries_row(smp, v);
+      if (smp.strain >= c.run.average_from) {
+        w_total.push_back(v.total());
+        w_fluid.push_back(v.fluid);
+        w_contact.push_back(v.contact);
+        w_repulsion.push_back(v.repulsion);
+        w_lubrication.push_back(v.lubrication);
+        w_wall.push_back(v.wall);
+        profile.add_sample(sim.particles());
+      }
+    } else {
+      sim.step();
+    }
+    const auto now = Clock::now();
+    if (opt.progress && std::chrono::duration<double>(now - last_report).count() > 2.0) {
+      last_report = now;
+      const double el = std::chrono::duration<double>(now - t0).count();
+      const double rate = static_cast<double>(s) / el;
+      std::cerr << fmt::format("  strain {:.3f}/{:.3g}  {:.3g} steps/s  {:.3g} particle-steps/s  left {}\n",
+                               sim.strain(), c.run.strain, rate, rate * static_cast<double>(sim.particles().size()),
+                               hms(static_cast<double>(total_steps - s) / rate));
+    }
+  }
+  const double wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  const MeanWithError tot = block_average(w_total), fl = block_average(w_fluid), co = block_average(w_contact),
+                      re = block_average(w_repulsion), lu = block_average(w_lubrication), wa = block_average(w_wall);
+  RunResult r;
+  r.eta_r = tot.mean;
+  r.eta_r_err = tot.error;
+  r.fluid = fl.mean;
+  r.contact = co.mean;
+  r.repulsion = re.mean;
+  r.lubrication = lu.mean;
+  r.eta_r_wall = wa.mean;
+  r.steps = total_steps;
+  r.n_particles = sim.particles().size();
+  r.wall_seconds = wall_seconds;
+  r.particle_steps_per_second = static_cast<double>(total_steps) * static_cast<double>(r.n_particles) / wall_seconds;
+
+  nlohmann::json j;
+  j["name"] = c.run.name;
+  j["eta_r"] = r.eta_r;
+  j["eta_r_err"] = value_or_null(tot);
+  j["contributions"] = {{"fluid", fl.mean}, {"lubrication", lu.mean}, {"contact", co.mean}, {"repulsion", re.mean}};
+  j["contributions_err"] = {{"fluid", value_or_null(fl)}, {"lubrication", value_or_null(lu)},
+                            {"contact", value_or_null(co)}, {"repulsion", value_or_null(re)}};
+  j["eta_r_wall"] = wa.mean;
+  j["eta_r_wall_err"] = value_or_null(wa);
+  j["phi"] = c.particles.volume_fraction;
+  j["shear_rate"] = gd;
+  j["rate_ratio"] = scales.rate_ratio > 0 ? nlohmann::json(scales.rate_ratio) : nlohmann::json(nullptr);
+  j["h_bar"] = nullptr;  // separation statistics (Eq. 61): not measured by this version
+  j["n_particles"] = r.n_particles;
+  j["n_per_species"] = scales.n_per_species;
+  j["steps"] = total_steps;
+  j["time_step"] = dt;
+  j["strain"] = sim.strain();
+  j["average_from"] = c.run.average_from;
+  j["samples_averaged"] = w_total.size();
+  j["wall_seconds"] = wall_seconds;
+  j["particle_steps_per_second"] = r.particle_steps_per_second;
+  j["threads"] = threads;
+  j["ranks"] = 1;
+  j["neighbor_builds"] = sim.neighbor_builds();
+  j["fluid_model"] = c.fluid.model;
+  j["boundary"] = c.domain.boundary;
+  j["notes"] = "relative viscosities are stress / (eta_e * nominal shear rate); shear stress = x-force across "
+               "z-planes (sigma_zx of the pair virial); eta_r_wall = top-wall shear stress plus the fluid's "
+               "eta_BG part";
+
+  std::vector<double> fluid_ux(bins);
+  for (int b = 0; b < bins; ++b) fluid_ux[b] = sim.fluid_velocity_x(profile.z_center(b));
+  write_file_atomically(opt.out / "timeseries.csv", timeseries);
+  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z));
+  write_file_atomically(opt.out / "summary.json", j.dump(2) + "\n");
+  return r;
+}
+
+}  // namespace slurry

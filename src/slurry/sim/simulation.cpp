@@ -1,0 +1,213 @@
+#include "slurry/sim/simulation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "slurry/analysis/scales.hpp"
+#include "slurry/core/error.hpp"
+#include "slurry/particles/integrator.hpp"
+
+namespace slurry {
+namespace {
+
+Packing read_packing_file(const Case& c) {
+  std::ifstream in(c.run.packing);
+  if (!in) throw InputError("run.packing", "\"" + c.run.packing + "\"", "cannot open the file; expected \"generate\" or a readable file");
+  Packing pk;
+  std::string line;
+  int lineno = 0;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    double x, y, z, a;
+    int s;
+    if (!(ls >> x >> y >> z >> a >> s) || s < 0 || s >= c.n_species() || !(a > 0))
+      throw InputError("run.packing", fmt::format("\"{}\" line {}", c.run.packing, lineno),
+                       fmt::format("expected 'x y z radius species' (SI, species 0..{})", c.n_species() - 1));
+    pk.position.push_back({x, y, z});
+    pk.radius.push_back(a);
+    pk.species.push_back(s);
+  }
+  if (pk.position.empty()) throw InputError("run.packing", "\"" + c.run.packing + "\"", "the file holds no particles");
+  return pk;
+}
+
+PackingRequest request_for(const Case& c) {
+  PackingRequest r;
+  r.box = c.domain.size;
+  r.walls_z = !c.lees_edwards();
+  r.radii = c.particles.radii;
+  r.volume_shares = c.particles.volume_shares;
+  r.volume_fraction = c.particles.volume_fraction;
+  r.seed = c.run.seed;
+  return r;
+}
+
+}  // namespace
+
+Packing Simulation::make_packing(const Case& c) {
+  if (c.run.packing != "generate") return read_packing_file(c);
+  // Pack spheres inflated by their asperity (plus the packer's overlap bound), so that no pair
+  // starts inside the contact range delta_rs: an initial overlap of even 1 nm gives a contact
+  // force 10^3-10^4 times the drag scale and a violent start. The counts stay those of the
+  // true radii (the inflated shares and phi are chosen so that they round to the same N_i).
+  const PackingRequest base = request_for(c);
+  const std::vector<std::size_t> counts = species_counts(base);
+  double a_min = 1e300;
+  for (double a : base.radii) a_min = std::min(a_min, a);
+  PackingRequest inflated = base;
+  double total = 0;
+  std::vector<double> vol(base.radii.size());
+  for (std::size_t s = 0; s < base.radii.size(); ++s) {
+    inflated.radii[s] = base.radii[s] + c.particles.asperities[s] + base.max_overlap * a_min;
+    vol[s] = static_cast<double>(counts[s]) * 4.0 / 3.0 * std::numbers::pi * std::pow(inflated.radii[s], 3);
+    total += vol[s];
+  }
+  for (std::size_t s = 0; s < base.radii.size(); ++s) inflated.volume_shares[s] = vol[s] / total;
+  inflated.volume_fraction = total / (base.box.x * base.box.y * base.box.z);
+  if (inflated.volume_fraction >= 0.74)
+    throw InputError("particles.volume_fraction", fmt::format("{:g}", base.volume_fraction),
+                     "too dense to pack with the asperities kept apart; expected phi below about 0.64");
+  Packing pk = generate_packing(inflated);
+  for (std::size_t i = 0; i < pk.radius.size(); ++i) pk.radius[i] = base.radii[pk.species[i]];
+  pk.achieved_volume_fraction = base.volume_fraction;
+  return pk;
+}
+
+Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
+  model_ = make_interaction_model(c);
+  shear_rate_ = c.nominal_shear_rate();
+  wall_velocity_ = c.top_wall_velocity();
+  dt_ = resolve_time_step(c);
+  coupling_interval_ = std::max(1, static_cast<int>(std::lround(c.fluid.time_step / dt_)));
+
+  box_.L = c.domain.size;
+  box_.lees_edwards = c.lees_edwards();
+  box_.le_velocity = box_.lees_edwards ? shear_rate_ * box_.L.z : 0.0;
+
+  // Listing distances per species pair: a_r + a_s + reach_rs + skin.
+  const int ns = c.n_species();
+  double a_min = 1e300, max_center = 0;
+  for (const auto& s : model_.species) a_min = std::min(a_min, s.radius);
+  const double skin = c.particles.skin > 0 ? c.particles.skin : 0.1 * a_min;
+  pair_cut2_.assign(ns * ns, 0.0);
+  for (int r = 0; r < ns; ++r)
+    for (int s = 0; s < ns; ++s) {
+      const double cut = model_.species[r].radius + model_.species[s].radius + model_.pair[r][s].reach;
+      max_center = std::max(max_center, cut);
+      pair_cut2_[r * ns + s] = (cut + skin) * (cut + skin);
+    }
+  // Minimum image needs every periodic length above twice the listing distance.
+  const int periodic_dims = box_.lees_edwards ? 3 : 2;
+  for (int d = 0; d < periodic_dims; ++d)
+    if (box_.L[d] < 2 * (max_center + skin))
+      throw InputError(fmt::format("domain.size[{}]", d), fmt::format("{:g}", box_.L[d]),
+                       fmt::format("the box is too small for the particles and their interaction range: expected at "
+                                   "least {:g} m (twice the largest pair distance plus skin)",
+                                   2 * (max_center + skin)));
+  builder_.configure(box_, max_center, skin);
+  list_.skin = skin;
+  list_.cutoff = max_center + skin;
+
+  // Particles from the packing, moving with the imposed flow, not rotating.
+  const std::size_t n = packing.position.size();
+  p_.resize(n);
+  const double z0 = box_.lees_edwards ? 0.5 * box_.L.z : 0.0;
+  // fluid.model = "none" (dry granular): no drag, no fluid stress, no ambient flow.
+  has_fluid_ = c.fluid.model != "none";
+  flow_ = PrescribedShearFlow(has_fluid_ ? shear_rate_ : 0.0, z0, c.particles.volume_fraction, c.fluid.density,
+                              c.fluid.viscosity, c.fluid.gravity, c.particles.density);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int s = packing.species[i];
+    const Species& sp = model_.species[s];
+    p_.set_position(i, packing.position[i]);
+    p_.radius[i] = packing.radius[i];
+    p_.species[i] = s;
+    p_.id[i] = static_cast<std::int64_t>(i);
+    const double m = sp.mass * std::pow(packing.radius[i] / sp.radius, 3);
+    p_.inv_mass[i] = 1.0 / m;
+    p_.inv_inertia[i] = 1.0 / (0.4 * m * packing.radius[i] * packing.radius[i]);
+    p_.vx[i] = flow_.velocity_x(packing.position[i].z);
+  }
+  rebuild_neighbors();
+  compute_forces(nullptr, nullptr);
+}
+
+double Simulation::bg_relative_viscosity() const {
+  if (!has_fluid_) return 0.0;
+  const double phi = case_.particles.volume_fraction;
+  return 1.0 + case_.fluid.bg_D * phi + case_.fluid.bg_F * phi * phi;
+}
+
+void Simulation::rebuild_neighbors() {
+  builder_.build(p_, list_, box_, pair_cut2_, case_.n_species(), order_);
+  if (has_fluid_) flow_.update_drag_coefficients(p_, beta_);  // beta follows the particles' new order
+}
+
+void Simulation::compute_forces(PairTally* pair_tally, WallTally* wall_tally) {
+  const std::size_t n = p_.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
+    p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
+  }
+  const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0};
+  add_pair_forces(p_, list_, model_, box_, ambient, dt_, buffers_, pair_tally);
+  if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, dt_, wall_tally);
+  if (has_fluid_) flow_.add_forces(p_, beta_);
+  else if (case_.fluid.gravity.x != 0 || case_.fluid.gravity.y != 0 || case_.fluid.gravity.z != 0)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double m = 1.0 / p_.inv_mass[i];
+      p_.fx[i] += m * case_.fluid.gravity.x;
+      p_.fy[i] += m * case_.fluid.gravity.y;
+      p_.fz[i] += m * case_.fluid.gravity.z;
+    }
+}
+
+void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
+  half_kick(p_, dt_);
+  if (box_.lees_edwards) box_.le_offset = std::fmod(box_.le_velocity * (time_ + dt_), box_.L.x);
+  drift(p_, box_, dt_);
+  time_ += dt_;
+  ++steps_;
+  if (builder_.needs_rebuild(p_, list_)) rebuild_neighbors();
+  else if (has_fluid_ && steps_ % coupling_interval_ == 0) flow_.update_drag_coefficients(p_, beta_);
+  compute_forces(pair_tally, wall_tally);
+  half_kick(p_, dt_);
+}
+
+void Simulation::step() { advance(nullptr, nullptr); }
+
+StressSample Simulation::step_sampled() {
+  PairTally pt;
+  WallTally wt;
+  advance(&pt, &wt);
+  StressSample s;
+  s.time = time_;
+  s.strain = strain();
+  const double V = box_.L.x * box_.L.y * box_.L.z;
+  for (int c = 0; c < kPairContributions; ++c)
+    for (int k = 0; k < 9; ++k) s.sigma[c].v[k] = pt.virial[c].v[k] / V;
+  s.fluid_shear_stress = bg_relative_viscosity() * case_.fluid.viscosity * shear_rate_;
+  const double area = box_.L.x * box_.L.y;
+  s.wall_top_shear = wt.force_top.x / area;
+  s.wall_bottom_shear = -wt.force_bottom.x / area;
+  s.contacts_per_particle = p_.size() ? 2.0 * static_cast<double>(pt.contacts) / static_cast<double>(p_.size()) : 0.0;
+  s.wall_contacts = wt.contacts;
+  s.max_overlap = pt.max_overlap;
+  double ke = 0;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const double ux = p_.vx[i] - flow_.velocity_x(p_.z[i]);
+    ke += 0.5 / p_.inv_mass[i] * (ux * ux + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  }
+  s.kinetic_energy = ke;
+  return s;
+}
+
+}  // namespace slurry

@@ -1,0 +1,85 @@
+#pragma once
+// Simulation: owns the state (particles, neighbour list, flow) and advances it one DEM step at
+// a time (DESIGN.md §2): half kick, drift, rebuild if needed, pair forces, wall forces, fluid
+// forces, half kick. Stress tallies are taken only on sampling steps.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "slurry/core/case.hpp"
+#include "slurry/coupling/prescribed_flow.hpp"
+#include "slurry/domain/box.hpp"
+#include "slurry/interactions/force_buffers.hpp"
+#include "slurry/interactions/interaction_model.hpp"
+#include "slurry/interactions/pair_forces.hpp"
+#include "slurry/neighbors/neighbor_list.hpp"
+#include "slurry/particles/packing.hpp"
+#include "slurry/particles/particle_set.hpp"
+#include "slurry/rheology/stress_tally.hpp"
+
+namespace slurry {
+
+// One sample of the stress by contribution (Pa) and bookkeeping, at a sampling step.
+struct StressSample {
+  double time = 0, strain = 0;
+  std::array<Tensor3, kPairContributions> sigma{};  // pair virial / V, tension positive
+  double fluid_shear_stress = 0;                    // eta_BG gamma-dot (Eqs. 40, 42)
+  double wall_top_shear = 0, wall_bottom_shear = 0; // x-force of each wall on the particles / area
+  double contacts_per_particle = 0;
+  long wall_contacts = 0;
+  double kinetic_energy = 0;                        // of the velocity fluctuations, J
+  double max_overlap = 0;                           // relative to the smaller radius
+
+  double shear(Contribution c) const { return sigma[c](2, 0); }  // x-force across z-planes
+};
+
+class Simulation {
+ public:
+  Simulation(const Case& c, const Packing& packing);
+
+  // The packing a case asks for: generated from the seed, or read from run.packing.
+  static Packing make_packing(const Case& c);
+
+  void step();                  // one DEM step
+  StressSample step_sampled();  // one DEM step, tallying the stresses at its force evaluation
+
+  const Case& config() const { return case_; }
+  const ParticleSet& particles() const { return p_; }
+  ParticleSet& particles() { return p_; }
+  const InteractionModel& model() const { return model_; }
+  const Box& box() const { return box_; }
+  double time() const { return time_; }
+  double strain() const { return time_ * shear_rate_; }
+  double time_step() const { return dt_; }
+  double shear_rate() const { return shear_rate_; }
+  std::int64_t steps() const { return steps_; }
+  std::uint64_t neighbor_builds() const { return list_.builds; }
+  double fluid_velocity_x(double z) const { return flow_.velocity_x(z); }
+  double bg_relative_viscosity() const;  // eta_BG / eta_e at the box's phi, Eq. (42)
+
+  // Recomputes the forces at the current state (for tests and for the first step).
+  void compute_forces(PairTally* pair_tally, WallTally* wall_tally);
+
+ private:
+  void advance(PairTally* pair_tally, WallTally* wall_tally);
+  void rebuild_neighbors();
+
+  Case case_;
+  InteractionModel model_;
+  Box box_;
+  ParticleSet p_;
+  NeighborBuilder builder_;
+  NeighborList list_;
+  ForceBuffers buffers_;
+  PrescribedShearFlow flow_;
+  std::vector<double> beta_;
+  std::vector<double> pair_cut2_;
+  std::vector<std::uint32_t> order_;
+  double dt_ = 0, shear_rate_ = 0, wall_velocity_ = 0;
+  double time_ = 0;
+  std::int64_t steps_ = 0;
+  int coupling_interval_ = 1;
+  bool has_fluid_ = true;
+};
+
+}  // namespace slurry
