@@ -10,6 +10,7 @@ function(slurry_add_test_dir dir label)
     set(target ${label}_${name})
     add_executable(${target} ${src})
     target_link_libraries(${target} PRIVATE slurry_lib slurry_warnings GTest::gtest_main)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${target} PRIVATE SLURRY_BINARY="$<TARGET_FILE:slurry>"
                                SLURRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${target} slurry)

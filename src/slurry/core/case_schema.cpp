@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -350,6 +351,9 @@ Case load_case(const std::optional<std::string>& path, const std::vector<std::st
   Case c = default_case();
   if (path) {
     toml::table root;
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(*path, ec))
+      throw InputError("case", "\"" + *path + "\"", "no such case file; expected the path of a TOML case file");
     try {
       root = toml::parse_file(*path);
     } catch (const toml::parse_error& e) {

@@ -1,3 +1,4 @@
+#include "slurry/core/parallel.hpp"
 #include "slurry/coupling/prescribed_flow.hpp"
 
 #include <cmath>
@@ -9,7 +10,7 @@ namespace slurry {
 void PrescribedShearFlow::update_drag_coefficients(const ParticleSet& p, std::vector<double>& beta) const {
   const std::size_t n = p.size();
   beta.resize(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 slip{velocity_x(p.z[i]) - p.vx[i], -p.vy[i], -p.vz[i]};
     beta[i] = di_felice_beta(p.radius[i], norm(slip), eps_, rho_, eta_);
@@ -20,7 +21,7 @@ Vec3 PrescribedShearFlow::add_forces(ParticleSet& p, const std::vector<double>& 
   const std::size_t n = p.size();
   const bool gravity = g_.x != 0 || g_.y != 0 || g_.z != 0;
   double dx = 0, dy = 0, dz = 0;
-#pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz)
+#pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     const double b = beta[i];
     const double fx = b * (velocity_x(p.z[i]) - p.vx[i]), fy = -b * p.vy[i], fz = -b * p.vz[i];

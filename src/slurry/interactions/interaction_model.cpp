@@ -4,6 +4,11 @@
 #include <cmath>
 #include <numbers>
 
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+#include "slurry/core/error.hpp"
 #include "slurry/interactions/contact_parameters.hpp"
 
 namespace slurry {
@@ -71,6 +76,14 @@ InteractionModel make_interaction_model(const Case& c) {
       const double h_min = c.lubrication.inner_cutoff > 0 ? c.lubrication.inner_cutoff * mean_radius
                                                           : std::max(k.contact_gap, 1e-6 * mean_radius);
       fill_lubrication(k, mean_radius, h_min);
+      if (k.lubrication) {
+        try {
+          k.lub_pair = make_lubrication_pair_constants(a.radius, b.radius, eta, k.lub_h_min, k.lub_h_max);
+        } catch (const std::invalid_argument& e) {
+          throw InputError("lubrication.inner_cutoff", fmt::format("h_min = {:g} m for the {:g}-{:g} m pair", k.lub_h_min, a.radius, b.radius),
+                           std::string("expected 0 < h_min < h_max (outer_cutoff): ") + e.what());
+        }
+      }
       finish(k);
       m.max_pair_reach = std::max(m.max_pair_reach, k.reach);
     }
@@ -88,6 +101,14 @@ InteractionModel make_interaction_model(const Case& c) {
     if (w.repulsion) w.rep = RepulsionParameters::make(F0, c.repulsion.debye_length, w.contact_gap, c.repulsion.tolerance);
     fill_lubrication(w, a.radius, wall_lubrication_h_min(c, a));
     w.lubrication = c.lubrication.enabled && c.lubrication.walls;
+    if (w.lubrication) {
+      try {
+        w.lub_wall = make_lubrication_wall_constants(a.radius, eta, w.lub_h_min, w.lub_h_max);
+      } catch (const std::invalid_argument& e) {
+        throw InputError("lubrication.wall_inner_cutoff", fmt::format("h_min = {:g} m for a = {:g} m", w.lub_h_min, a.radius),
+                         std::string("expected 0 < h_min < h_max (outer_cutoff): ") + e.what());
+      }
+    }
     finish(w);
   }
   return m;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "slurry/core/case.hpp"
+#include "slurry/interactions/lubrication.hpp"
 #include "slurry/interactions/repulsion.hpp"
 #include "slurry/particles/species.hpp"
 
@@ -19,6 +20,8 @@ struct PairConstants {
   bool lubrication = false;
   double lub_h_min = 0, lub_h_max = 0;  // regularisation and outer cut-off gaps
   double lub_damping = 0;               // leading squeeze coefficient at h_min, 6 pi eta R*^2 / h_min
+  LubricationPairConstants lub_pair{};  // Eqs. (15)-(16) for this ordered species pair
+  LubricationWallConstants lub_wall{};  // the sphere-wall limit (walls only)
   double reach = 0;                     // largest surface gap with a nonzero force
 };
 

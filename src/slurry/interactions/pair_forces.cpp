@@ -1,3 +1,4 @@
+#include "slurry/core/parallel.hpp"
 #include "slurry/interactions/pair_forces.hpp"
 
 #include <omp.h>
@@ -6,6 +7,7 @@
 #include <cmath>
 
 #include "slurry/interactions/contact.hpp"
+#include "slurry/interactions/lubrication.hpp"
 #include "slurry/interactions/repulsion.hpp"
 
 namespace slurry {
@@ -21,12 +23,14 @@ inline void add_virial(Tensor3& t, const Vec3& d, const Vec3& f) {
 template <bool kTally>
 void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally) {
-  (void)flow;
   const std::size_t n = p.size();
   const int ns = static_cast<int>(model.species.size());
-#pragma omp parallel
+  // The undisturbed flow's rotation rate, omega = curl(u)/2 = (0, gamma-dot/2, 0).
+  const Vec3 omega_flow{0.0, 0.5 * flow.shear_rate, 0.0};
+#pragma omp parallel if (n >= kParallelThreshold)
   {
     const int t = omp_get_thread_num();
+    const int team = omp_get_num_threads();
     double* fx = buf.of(t, 0);
     double* fy = buf.of(t, 1);
     double* fz = buf.of(t, 2);
@@ -84,6 +88,17 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           f += fi;
           if constexpr (kTally) add_virial(local.virial[kRepulsion], d, fi);
         }
+        if (c.lubrication && h < c.lub_h_max) {
+          // Eqs. (15)-(16) with velocities relative to the undisturbed simple shear: the affine
+          // velocity difference u(x_r) - u(x_s) = gamma-dot (z_r - z_s) e_x = -gamma-dot d_z e_x.
+          Vec3 du = v_rel;
+          du.x += flow.shear_rate * d.z;
+          const LubricationPairForces lf = lubrication_pair(c.lub_pair, k, h, du, wr - omega_flow, ws - omega_flow);
+          f += lf.force_r;
+          torque_r += lf.torque_r;
+          torque_s += lf.torque_s;
+          if constexpr (kTally) add_virial(local.virial[kLubrication], d, lf.force_r);
+        }
         fr_sum += f;
         tr_sum += torque_r;
         fx[j] -= f.x;
@@ -108,7 +123,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       double s[6] = {0, 0, 0, 0, 0, 0};
-      for (int th = 0; th < buf.threads; ++th)
+      for (int th = 0; th < team; ++th)
         for (int c = 0; c < 6; ++c) s[c] += buf.of(th, c)[i];
       p.fx[i] += s[0];
       p.fy[i] += s[1];
@@ -133,12 +148,12 @@ void add_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel&
 
 void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity,
                      const AmbientShear& flow, double dt, WallTally* tally) {
-  (void)flow;
+  (void)flow;  // sphere-wall lubrication uses the velocity relative to the wall (docs/physics.md)
   const std::size_t n = p.size();
   const double Lz = box.L.z;
   double fbx = 0, fby = 0, fbz = 0, ftx = 0, fty = 0, ftz = 0;
   long contacts = 0;
-#pragma omp parallel for schedule(static) reduction(+ : fbx, fby, fbz, ftx, fty, ftz, contacts)
+#pragma omp parallel for schedule(static) reduction(+ : fbx, fby, fbz, ftx, fty, ftz, contacts) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     const PairConstants& c = model.wall[p.species[i]];
     const double a = p.radius[i];
@@ -169,6 +184,11 @@ void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& b
         *sx = *sy = *sz = 0.0;
       }
       if (c.repulsion && h < c.rep.h_cut) f += -repulsive_force(c.rep, h) * k;
+      if (c.lubrication && h < c.lub_h_max) {
+        const LubricationWallForces lw = lubrication_wall(c.lub_wall, k, h, v_rel, w);
+        f += lw.force;
+        torque += lw.torque;
+      }
       p.fx[i] += f.x;
       p.fy[i] += f.y;
       p.fz[i] += f.z;

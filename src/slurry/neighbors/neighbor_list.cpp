@@ -1,3 +1,4 @@
+#include "slurry/core/parallel.hpp"
 #include "slurry/neighbors/neighbor_list.hpp"
 
 #include <algorithm>
@@ -69,7 +70,7 @@ bool NeighborBuilder::needs_rebuild(const ParticleSet& p, const NeighborList& li
   const bool pz = periodic_z_;
   int moved = 0;
   // Displacements by minimum image: a particle wrapped across a periodic face has not moved.
-#pragma omp parallel for reduction(| : moved) schedule(static)
+#pragma omp parallel for reduction(| : moved) schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     double dx = p.x[i] - list.x0[i], dy = p.y[i] - list.y0[i], dz = p.z[i] - list.z0[i];
     dx -= Lx * std::nearbyint(dx / Lx);

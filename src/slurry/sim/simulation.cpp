@@ -1,3 +1,4 @@
+#include "slurry/core/parallel.hpp"
 #include "slurry/sim/simulation.hpp"
 
 #include <fmt/format.h>
@@ -152,7 +153,7 @@ void Simulation::rebuild_neighbors() {
 
 void Simulation::compute_forces(PairTally* pair_tally, WallTally* wall_tally) {
   const std::size_t n = p_.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
     p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;

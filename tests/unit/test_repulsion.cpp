@@ -1,0 +1,49 @@
+// Repulsion, Eq. (35), with the asperity plateau; through the evaluator and the pair loop.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "slurry/interactions/repulsion.hpp"
+#include "support/two_body.hpp"
+
+using namespace slurry;
+using slurry::test::Body;
+
+TEST(Repulsion, EquationThirtyFiveAtSeveralGaps) {
+  const double F0 = 1e-9, lambda = 25e-9, delta = 6e-9;
+  const auto p = RepulsionParameters::make(F0, lambda, delta, 1e-4);
+  EXPECT_NEAR(p.h_cut, delta + lambda * std::log(1e4), 1e-20);
+  for (double h : {0.0, 2e-9, delta}) EXPECT_DOUBLE_EQ(repulsive_force(p, h), F0) << "plateau at h = " << h;
+  for (double x : {0.5, 1.0, 3.0, 9.0}) {
+    const double h = delta + x * lambda;
+    EXPECT_NEAR(repulsive_force(p, h), F0 * std::exp(-x), 1e-15 * F0) << "h - delta = " << x << " lambda";
+  }
+  EXPECT_EQ(repulsive_force(p, p.h_cut * 1.0001), 0.0);
+  EXPECT_LT(repulsive_force(p, p.h_cut * 0.9999), 1.001e-4 * F0);
+}
+
+TEST(Repulsion, PairLoopGivesEquationThirtyFive) {
+  Case c = slurry::test::dry_case();
+  c.particles.friction = 0;
+  c.repulsion.enabled = true;
+  c.repulsion.force = 2e-9;
+  c.repulsion.debye_length = 50e-9;
+  const double a1 = 5e-6, a2 = 7e-6, delta = c.particles.asperities[0] + c.particles.asperities[1];
+  const Vec3 mid{30e-6, 30e-6, 30e-6};
+  // Gaps beyond the asperity contact (below it the contact force adds; the plateau itself is
+  // checked on the evaluator above).
+  for (double h : {delta + 1e-9, 20e-9, 100e-9, 300e-9}) {
+    // The pair on a diagonal, r = species 1 (7 um), s = species 0 (5 um): roles swapped too.
+    const Vec3 k = Vec3{1, 2, -2} / 3.0;
+    Simulation sim = slurry::test::make_sim(c, {Body{mid, {}, {}, 1}, Body{mid + (a1 + a2 + h) * k, {}, {}, 0}});
+    const auto& p = sim.particles();
+    const std::size_t r = slurry::test::index_of(sim, 0), s = slurry::test::index_of(sim, 1);
+    const auto rp = RepulsionParameters::make(2e-9, 50e-9, delta, 1e-4);
+    const double expect = repulsive_force(rp, h);
+    // Force on r points away from s (along -k), force on s = -force on r.
+    EXPECT_NEAR(dot(p.force(r), k), -expect, 1e-12 * expect) << "h = " << h;
+    EXPECT_NEAR(p.fx[r] + p.fx[s], 0.0, 1e-25);
+    EXPECT_NEAR(p.fy[r] + p.fy[s], 0.0, 1e-25);
+    EXPECT_NEAR(p.fz[r] + p.fz[s], 0.0, 1e-25);
+  }
+}
