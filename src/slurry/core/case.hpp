@@ -68,6 +68,10 @@ struct Case {
     double outer_cutoff = 0.05;
     bool walls = true;
     double wall_inner_cutoff = -1.0;  // xi = h / a for the wall; negative: see docs/physics.md
+    // Velocities Eqs. (15)-(16) act on: "particles" (the paper's u_s - u_r, omega_r, omega_s) or
+    // "flow" (relative to the undisturbed flow; measured to give a negative lubrication
+    // stress, see docs/physics.md "Deviations and choices").
+    std::string frame = "particles";
   } lubrication;
   struct Output {
     double every = 0.05;          // strain between timeseries samples

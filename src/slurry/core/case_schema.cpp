@@ -260,6 +260,10 @@ const std::vector<Param>& schema() {
                    c.lubrication.wall_inner_cutoff = read_number_or(n, Dimension::Dimensionless, k, "auto", -1.0);
                  },
                  [](const Case& c) { return c.lubrication.wall_inner_cutoff > 0 ? num(c.lubrication.wall_inner_cutoff) : quote("auto"); }});
+    p.push_back({"lubrication", "frame", "", "\"particles\" or \"flow\"",
+                 "velocities in Eqs. (15)-(16): the particles' own (paper) or relative to the undisturbed flow",
+                 [](Case& c, const toml::node& n, const std::string& k) { c.lubrication.frame = read_string(n, k, {"particles", "flow"}); },
+                 [](const Case& c) { return quote(c.lubrication.frame); }});
     // [output]
     p.push_back(NUM("output", "every", Dimensionless, "> 0", "strain between samples of the stress (timeseries.csv rows)", output.every));
     p.push_back({"output", "vtk", "", "true/false", "write ParaView files into vtk/",

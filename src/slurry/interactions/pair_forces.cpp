@@ -26,7 +26,9 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   const std::size_t n = p.size();
   const int ns = static_cast<int>(model.species.size());
   // The undisturbed flow's rotation rate, omega = curl(u)/2 = (0, gamma-dot/2, 0).
-  const Vec3 omega_flow{0.0, 0.5 * flow.shear_rate, 0.0};
+  // Used only with lubrication.frame = "flow"; the default takes the particles' own velocities.
+  const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;
+  const Vec3 omega_flow{0.0, 0.5 * lub_shear, 0.0};
 #pragma omp parallel if (n >= kParallelThreshold)
   {
     const int t = omp_get_thread_num();
@@ -89,10 +91,10 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           if constexpr (kTally) add_virial(local.virial[kRepulsion], d, fi);
         }
         if (c.lubrication && h < c.lub_h_max) {
-          // Eqs. (15)-(16) with velocities relative to the undisturbed simple shear: the affine
-          // velocity difference u(x_r) - u(x_s) = gamma-dot (z_r - z_s) e_x = -gamma-dot d_z e_x.
+          // Eqs. (15)-(16). With frame = "flow", relative to the undisturbed simple shear: minus
+          // the affine difference u(x_r) - u(x_s) = gamma-dot (z_r - z_s) e_x = -gamma-dot d_z e_x.
           Vec3 du = v_rel;
-          du.x += flow.shear_rate * d.z;
+          du.x += lub_shear * d.z;
           const LubricationPairForces lf = lubrication_pair(c.lub_pair, k, h, du, wr - omega_flow, ws - omega_flow);
           f += lf.force_r;
           torque_r += lf.torque_r;

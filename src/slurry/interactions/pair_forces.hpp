@@ -15,6 +15,7 @@ namespace slurry {
 // u = shear_rate (z - z0) e_x, rotating at omega = (0, shear_rate/2, 0).
 struct AmbientShear {
   double shear_rate = 0;
+  bool lubrication_relative_to_flow = false;  // lubrication.frame = "flow"
 };
 
 // Adds pair forces and torques to p.f / p.t (which the caller zeroed). With `tally`, also

@@ -158,7 +158,7 @@ void Simulation::compute_forces(PairTally* pair_tally, WallTally* wall_tally) {
     p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
     p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
   }
-  const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0};
+  const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
   add_pair_forces(p_, list_, model_, box_, ambient, dt_, buffers_, pair_tally);
   if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, dt_, wall_tally);
   if (has_fluid_) flow_.add_forces(p_, beta_);
