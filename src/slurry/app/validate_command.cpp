@@ -72,7 +72,3 @@ void add_validate_command(CLI::App& app) {
 
 }  // namespace slurry
 
-// TEMPORARY until the fluid module lands: no fluid cases.
-namespace slurry {
-__attribute__((weak)) std::vector<ValidationCase> fluid_validation_cases() { return {}; }
-}  // namespace slurry

@@ -6,6 +6,7 @@
 // outside stay untouched. Stopping: max|b - A x| <= threshold (the max norm, because mass
 // conservation is judged cell by cell). Dot products and norms go through FluidGrid::sum/max,
 // i.e. through the global reductions.
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -39,7 +40,7 @@ KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&
   g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = x[c]; });
   apply(w.p, w.q);
   g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.r[c] = b[c] - w.q[c]; });
-  st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); });
+  st.residual = std::max(0.0, g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); }));
   if (!(st.residual > threshold)) {
     st.converged = std::isfinite(st.residual);
     return st;

@@ -14,6 +14,7 @@
 // the walls are always local). The z halo holds wall ghost values (boundary_conditions.hpp).
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "slurry/core/vec3.hpp"
@@ -46,8 +47,8 @@ class FluidGrid {
   std::size_t owned_cells() const {
     return static_cast<std::size_t>(n_[0]) * static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(n_[2]);
   }
-  // Position of the n-th owned cell in the packed ordering used by the public setters
-  // (i fastest, then j, then k): owned_offset(i,j,k) = i + nx (j + ny k).
+  // Position of owned cell (i, j, k) in the packed ordering of the public setters
+  // (i fastest, then j, then k): i + nx (j + ny k).
   std::size_t packed_index(int i, int j, int k) const {
     return static_cast<std::size_t>(i) + static_cast<std::size_t>(n_[0]) *
            (static_cast<std::size_t>(j) + static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(k));
@@ -89,7 +90,7 @@ class FluidGrid {
   template <class Fn>
   double max(int k_begin, int k_end, Fn&& fn) const {
     const int nxl = n_[0], nyl = n_[1];
-    double m = 0.0;
+    double m = -std::numeric_limits<double>::infinity();
 #pragma omp parallel for collapse(2) schedule(static) reduction(max : m) if (parallel_)
     for (int k = k_begin; k < k_end; ++k)
       for (int j = 0; j < nyl; ++j) {

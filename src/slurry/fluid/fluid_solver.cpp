@@ -128,6 +128,20 @@ void FluidSolver::initialise_simple_shear() {
   update_mixture_velocity();
 }
 
+void FluidSolver::set_velocity_field(const std::function<Vec3(const Vec3&)>& velocity) {
+  for (int d = 0; d < 3; ++d) {
+    grid_.for_each(velocity_k_begin(d), velocity_k_end(grid_, d), [&](int i, int j, int k, std::size_t P) {
+      double x[3] = {grid_.cell_centre(0, i), grid_.cell_centre(1, j), grid_.cell_centre(2, k)};
+      x[d] = grid_.face_position(d, d == 0 ? i : (d == 1 ? j : k));
+      const Vec3 u = velocity({x[0], x[1], x[2]});
+      if (!finite3(u)) throw InputError("initial fluid velocity", "non-finite", "finite (m/s)");
+      f_.velocity[d][P] = u[d];
+    });
+    fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, params_.top_wall_velocity[d]);
+  }
+  update_mixture_velocity();
+}
+
 // Cell and face coefficients at the new time level t^{n+1}.
 void FluidSolver::update_phase_coefficients(double dt) {
   const FluidGrid& g = grid_;

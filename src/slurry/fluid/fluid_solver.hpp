@@ -11,6 +11,7 @@
 // pressure, then a projection with the face coefficient eps / (rho/dt + n beta/eps) that makes
 // the new velocity satisfy the discrete Eq. (1) to the pressure solver's tolerance.
 #include <array>
+#include <functional>
 #include <memory>
 #include <span>
 #include <vector>
@@ -58,6 +59,9 @@ class FluidSolver {
   void set_top_wall_velocity(Vec3 velocity);
   // Fluid velocity u = U_wall z / Lz (ideal simple shear) as the initial state.
   void initialise_simple_shear();
+  // Initial state from a function of position: component d is sampled on its d-face centres
+  // (w on the wall faces stays 0).
+  void set_velocity_field(const std::function<Vec3(const Vec3&)>& velocity);
 
   // Advances by dt (s). Throws InputError for dt <= 0, RuntimeFailure if a linear solve does
   // not converge or the state stops being finite.

@@ -159,66 +159,87 @@ Packing generate_packing_with(const PackingRequest& req, const GrowthSchedule& s
       std::fprintf(stderr, "packing %s: phi %.4f iterations %zu max overlap %.3g energy %.3g\n", what,
                    phi * s * s * s, r.iterations, r.max_overlap, r.energy);
   };
+  // Hard-sphere Monte Carlo at the current scale. Hard spheres need a configuration free of
+  // overlaps: relax well below the bound, then shrink the radii a little, so that the relaxed
+  // contacts (gap 0, which block most moves) open into gaps that moves can use.
+  double mc_step = 0.05;
+  auto liquid = [&](std::size_t sweeps) {
+    const double tol = 1e-7;
+    const RelaxResult r = relaxer.relax(tol, 20000, 1000, 0.02);
+    report("pre-liquid", r);
+    if (!r.converged) return;  // jammed already: the final relaxation will say so
+    const double s_mc = s * (1 - sched.liquid_shrink) - 2 * tol;
+    for (std::size_t i = 0; i < n; ++i) radius_mc[i] = s_mc * a[i];
+    std::vector<Vec3> xs = relaxer.positions();
+    const MonteCarloResult mc = hard_sphere_sweeps(box, xs, radius_mc, sweeps, mc_step, rng);
+    mc_step = mc.step;
+    if (sched.verbose)
+      std::fprintf(stderr, "packing liquid: phi %.4f sweeps %zu acceptance %.3f step %.3g\n",
+                   phi * s * s * s, sweeps, mc.acceptance, mc.step);
+    relaxer.set_positions(std::move(xs));
+  };
+  // Growth stages up to `target` (<= phi), pausing for Monte Carlo at the volume fractions in
+  // `pauses` (ascending).
+  auto grow_to = [&](double target, const std::vector<double>& pauses, std::size_t sweeps) {
+    std::size_t next = 0;
+    while (next < pauses.size() && pauses[next] < phi * s * s * s * (1 - 1e-12)) ++next;
+    for (;;) {
+      const double phi_now = phi * s * s * s;
+      if (next < pauses.size() && phi_now >= pauses[next] * (1 - 1e-12)) {
+        ++next;
+        liquid(sweeps);
+        continue;
+      }
+      if (phi_now >= target * (1 - 1e-12)) break;
+      double phi_next = std::min(target, phi_now + sched.phi_step);
+      if (next < pauses.size()) phi_next = std::min(phi_next, pauses[next]);
+      s = (phi_next >= phi) ? 1.0 : std::cbrt(phi_next / phi);
+      relaxer.set_scale(s);
+      report("grow", relaxer.relax(sched.stage_tolerance, sched.stage_iterations));
+    }
+  };
+
   relaxer.set_scale(s);
   report("start", relaxer.relax(sched.stage_tolerance, sched.stage_iterations));
-
-  // Volume fractions at which growth pauses for hard-sphere Monte Carlo.
-  std::vector<double> liquid_at;
+  std::vector<double> pauses;
   if (sched.liquid_sweeps > 0)
     for (double p = sched.phi_liquid; p <= sched.phi_liquid_end + 1e-9; p += sched.liquid_every)
-      if (liquid_at.empty() || liquid_at.back() < std::min(p, phi)) liquid_at.push_back(std::min(p, phi));
-  std::size_t next_liquid = 0;
-  double mc_step = 0.05;
-  for (;;) {
-    const double phi_now = phi * s * s * s;
-    if (next_liquid < liquid_at.size() && phi_now >= liquid_at[next_liquid] * (1 - 1e-12)) {
-      ++next_liquid;
-      // Hard spheres need a configuration free of overlaps: relax well below the bound, then
-      // shrink the radii a little, so that the relaxed contacts (gap 0, which block most
-      // moves) open into gaps that moves can use.
-      const double tol = 1e-7;
-      const RelaxResult r = relaxer.relax(tol, 20000, 1000, 0.02);
-      report("pre-liquid", r);
-      if (!r.converged) continue;  // jammed already: the final relaxation will say so
-      const double s_mc = s * (1 - sched.liquid_shrink) - 2 * tol;
-      for (std::size_t i = 0; i < n; ++i) radius_mc[i] = s_mc * a[i];
-      std::vector<Vec3> xs = relaxer.positions();
-      const MonteCarloResult mc = hard_sphere_sweeps(box, xs, radius_mc, sched.liquid_sweeps, mc_step, rng);
-      mc_step = mc.step;
-      if (sched.verbose)
-        std::fprintf(stderr, "packing liquid: phi %.4f sweeps %zu acceptance %.3f step %.3g\n",
-                     phi_now, sched.liquid_sweeps, mc.acceptance, mc.step);
-      relaxer.set_positions(std::move(xs));
-      continue;
-    }
-    if (s >= 1) break;
-    double phi_next = std::min(phi, phi_now + sched.phi_step);
-    if (next_liquid < liquid_at.size()) phi_next = std::min(phi_next, liquid_at[next_liquid]);
-    s = (phi_next >= phi) ? 1.0 : std::cbrt(phi_next / phi);
-    relaxer.set_scale(s);
-    report("grow", relaxer.relax(sched.stage_tolerance, sched.stage_iterations));
-  }
+      if (pauses.empty() || std::min(p, phi) > pauses.back() + 0.5 * sched.liquid_every)
+        pauses.push_back(std::min(p, phi));
+  grow_to(phi, pauses, sched.liquid_sweeps);
 
+  // At full size: relax below the bound. If the packing jams, "tap" it: shrink, let it flow as
+  // a hard-sphere liquid, regrow (each tap is a fresh, denser-on-average try).
   const double bound = req.max_overlap;  // in units of a_min
   double tolerance = 0.5 * bound;
   double measured = 0;
-  for (int attempt = 0;; ++attempt) {
+  std::size_t taps = 0, clamps = 0;
+  for (;;) {
     const RelaxResult r =
         relaxer.relax(tolerance, sched.final_iterations, sched.stall_window, sched.stall_drop);
     report("final", r);
-    if (!r.converged)
-      throw InputError(
-          "particles.volume_fraction", str(phi_req),
-          "a lower volume fraction: the random packing jammed at phi = " + str(phi) +
-              " with overlaps up to " + str(r.max_overlap) + " of the smallest radius (bound " +
-              str(bound) + ") after " + std::to_string(r.iterations) +
-              " relaxation steps; random packings of one or two sizes jam near 0.64-0.66, less "
-              "with walls close together");
+    if (!r.converged) {
+      if (taps == sched.max_taps)
+        throw InputError(
+            "particles.volume_fraction", str(phi_req),
+            "a lower volume fraction: the random packing jammed at phi = " + str(phi) +
+                " with overlaps up to " + str(r.max_overlap) + " of the smallest radius (bound " +
+                str(bound) + "), also after " + std::to_string(taps) +
+                " re-tries; random packings of one or two sizes jam near 0.64-0.66, less with "
+                "walls close together (by about 0.3 diameters per wall over the box height)");
+      ++taps;
+      s = std::cbrt(std::max(phi - sched.tap_depth, 0.5 * phi) / phi);
+      relaxer.set_scale(s);
+      liquid(sched.tap_sweeps);
+      s = std::cbrt(std::max(phi - sched.tap_depth, 0.5 * phi) / phi);
+      grow_to(phi, {}, 0);
+      continue;
+    }
     relaxer.clamp_to_walls();
     measured = max_overlap_of(box, relaxer.positions(), a);
     if (measured <= 0.9 * bound) break;
     tolerance *= 0.25;  // clamping pushed a pair over: relax further
-    if (attempt == 3)
+    if (++clamps == 4)
       throw InputError("particles.volume_fraction", str(phi_req),
                        "a lower volume fraction: overlaps stay at " + str(measured) +
                            " of the smallest radius (bound " + str(bound) + ")");

@@ -34,6 +34,9 @@ struct GrowthSchedule {
   std::size_t final_iterations = 100000;  // cap at full size
   std::size_t stall_window = 1000;  // full size: give up if the energy fell by less than
   double stall_drop = 0.02;         // this fraction over the last stall_window iterations
+  std::size_t max_taps = 8;         // jammed at full size: re-tries, each shrinking by
+  double tap_depth = 0.02;          // this much volume fraction, then Monte Carlo of
+  std::size_t tap_sweeps = 200;     // this many sweeps, then growing again
   bool verbose = false;             // progress of each stage on stderr (for tuning)
 };
 

@@ -1,0 +1,322 @@
+// Unit tests of the volume-averaged fluid solver (src/slurry/fluid): milliseconds each.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <vector>
+
+#include "slurry/core/error.hpp"
+#include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/fluid/fluid_vtk.hpp"
+#include "slurry/fluid/reference_solutions.hpp"
+
+namespace slurry {
+namespace {
+
+constexpr double kEta = 1e-3, kRho = 1e3;
+const double kRadius = std::sqrt(5e-6 * 7e-6);
+
+FluidParams shear_params(std::array<int, 3> cells, Vec3 size, double U) {
+  FluidParams p;
+  p.cells = cells;
+  p.box_size = size;
+  p.top_wall_velocity = {U, 0, 0};
+  p.viscosity = kEta;
+  p.density = kRho;
+  return p;
+}
+
+// Uniform phi; the solid phase moves with the ideal simple-shear profile.
+void set_comoving_phase(FluidSolver& s, double phi, Vec3 U) {
+  const FluidGrid& g = s.grid();
+  const std::size_t n = g.owned_cells();
+  std::vector<double> eps(n, 1.0 - phi), beta(n, phi > 0 ? di_felice_low_re_drag_per_volume(phi, kRadius, kEta) : 0.0);
+  std::vector<Vec3> up(n);
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) up[g.packed_index(i, j, k)] = U * (g.cell_centre(2, k) / g.length(2));
+  s.set_phase_fields(eps, beta, up);
+}
+
+double couette_error(double phi, std::array<int, 3> cells, std::vector<double>* profile = nullptr) {
+  const double U = 0.5, Lz = 1e-3;
+  FluidSolver s(shear_params(cells, {0.23e-3, 0.23e-3, Lz}, U));
+  set_comoving_phase(s, phi, {U, 0, 0});
+  for (int n = 0; n < 6; ++n) s.step(10.0);  // implicit: steady after a few large steps
+  const FluidZProfile p = s.z_profile();
+  double e = 0;
+  for (std::size_t k = 0; k < p.z.size(); ++k) e = std::max(e, std::abs(p.u_x[k] - couette_velocity(p.z[k], Lz, U)));
+  if (profile) *profile = p.u_x;
+  // Eq. (40) with eta_m = eta_BG: the wall shear stress of the linear profile.
+  EXPECT_NEAR(s.wall_shear_stress(0, true) / (batchelor_green_viscosity(phi, kEta, 2.5, 7.6) * U / Lz), 1.0, 1e-9);
+  EXPECT_NEAR(s.wall_shear_stress(0, false) / (batchelor_green_viscosity(phi, kEta, 2.5, 7.6) * U / Lz), 1.0, 1e-9);
+  return e / U;
+}
+
+TEST(FluidCouette, LinearProfileWithoutParticles) { EXPECT_LT(couette_error(0.0, {3, 3, 33}), 1e-9); }
+
+TEST(FluidCouette, LinearProfileAtPhi03WithBatchelorGreenViscosity) {
+  EXPECT_LT(couette_error(0.3, {3, 3, 33}), 1e-9);
+}
+
+TEST(FluidCouette, OneByOneGridEqualsSevenBySeven) {
+  std::vector<double> a, b;
+  couette_error(0.3, {1, 1, 33}, &a);
+  couette_error(0.3, {7, 7, 33}, &b);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) EXPECT_NEAR(a[k], b[k], 1e-12 * 0.5) << "k = " << k;
+}
+
+TEST(FluidCouette, FlowAlongYMatchesFlowAlongX) {
+  // Same porous bed sheared along x and along y: the profiles must be the same.
+  std::vector<double> px, py;
+  for (int axis = 0; axis < 2; ++axis) {
+    FluidParams p = shear_params({2, 3, 40}, {20e-6, 30e-6, 400e-6}, 0.0);
+    p.top_wall_velocity = axis == 0 ? Vec3{1e-3, 0, 0} : Vec3{0, 1e-3, 0};
+    FluidSolver s(p);
+    s.set_uniform_phase(0.7, di_felice_low_re_drag_per_volume(0.3, kRadius, kEta), {0, 0, 0});
+    for (int n = 0; n < 5; ++n) s.step(1.0);
+    const FluidZProfile prof = s.z_profile();
+    (axis == 0 ? px : py) = axis == 0 ? prof.u_x : prof.u_y;
+  }
+  for (std::size_t k = 0; k < px.size(); ++k) EXPECT_NEAR(px[k], py[k], 1e-15) << "k = " << k;
+}
+
+// Transient: a decaying shear mode u_x = A sin(pi z/Lz) in a motionless bed. The mode is an
+// exact eigenvector of the discrete operator (the mirrored wall ghost is its odd extension), so
+// backward Euler multiplies it by 1/(1 + dt lambda_h) per step with
+// lambda_h = [mu_eff (2/hz)^2 sin^2(pi hz / 2Lz) + n beta / eps] / rho, mu_eff = eta_BG - phi eta_e:
+// this checks the time derivative, the implicit viscous and the drag terms together.
+TEST(FluidTransient, ShearModeDecaysAtTheDiscreteRate) {
+  const double Lz = 200e-6, A = 1e-3, phi = 0.3, dt = 2e-7;
+  FluidSolver s(shear_params({2, 2, 20}, {20e-6, 20e-6, Lz}, 0.0));
+  const double drag = di_felice_low_re_drag_per_volume(phi, kRadius, kEta);
+  s.set_uniform_phase(1.0 - phi, drag, {0, 0, 0});
+  s.set_velocity_field([&](const Vec3& x) { return Vec3{A * std::sin(M_PI * x.z / Lz), 0, 0}; });
+  const double hz = s.grid().h(2);
+  const double mu = batchelor_green_viscosity(phi, kEta, 2.5, 7.6) - phi * kEta;
+  const double sn = std::sin(M_PI * hz / (2 * Lz));
+  const double lambda_h = (mu * 4.0 / (hz * hz) * sn * sn + drag / (1.0 - phi)) / kRho;
+  const int steps = 20;
+  for (int n = 0; n < steps; ++n) s.step(dt);
+  const double factor = std::pow(1.0 + dt * lambda_h, -steps);
+  const FluidZProfile p = s.z_profile();
+  for (std::size_t k = 0; k < p.z.size(); ++k)
+    EXPECT_NEAR(p.u_x[k], A * factor * std::sin(M_PI * p.z[k] / Lz), 1e-10 * A) << "k = " << k;
+  // and close to the continuous decay exp(-lambda t) (first order in dt: dt lambda = 0.03)
+  const double lambda = (mu * M_PI * M_PI / (Lz * Lz) + drag / (1.0 - phi)) / kRho;
+  EXPECT_NEAR(factor / std::exp(-lambda * steps * dt), 1.0, 0.02);
+}
+
+TEST(FluidPoiseuille, SecondOrderConvergence) {
+  const double Lz = 1e-3, f = 4000.0;  // rho g_x (N/m^3): u_max = f Lz^2 / (8 eta) = 0.5 m/s
+  std::vector<double> err, h;
+  for (int nz : {8, 16, 32}) {
+    FluidParams p = shear_params({2, 2, nz}, {0.1e-3, 0.1e-3, Lz}, 0.0);
+    p.gravity = {f / kRho, 0, 0};
+    FluidSolver s(p);
+    for (int n = 0; n < 6; ++n) s.step(10.0);
+    const FluidZProfile prof = s.z_profile();
+    double e = 0;
+    for (std::size_t k = 0; k < prof.z.size(); ++k)
+      e = std::max(e, std::abs(prof.u_x[k] - poiseuille_velocity(prof.z[k], Lz, f, kEta)));
+    err.push_back(e);
+    h.push_back(Lz / nz);
+  }
+  for (std::size_t g = 1; g < err.size(); ++g) {
+    const double order = std::log(err[g - 1] / err[g]) / std::log(h[g - 1] / h[g]);
+    EXPECT_GT(order, 1.8) << "grids " << g - 1 << " -> " << g;
+  }
+}
+
+// A smooth, time-dependent void fraction whose total is conserved (a travelling wave plus a
+// fixed 3-D pattern), a moving solid phase and drag: Eq. (1) must hold cell by cell each step.
+TEST(FluidContinuity, MassConservedEveryStepWithTimeVaryingVoidFraction) {
+  const double dt = 1e-7, period = 40 * dt;
+  FluidParams p = shear_params({8, 4, 8}, {80e-6, 40e-6, 80e-6}, 0.5);
+  FluidSolver s(p);
+  const FluidGrid& g = s.grid();
+  const std::size_t n = g.owned_cells();
+  std::vector<double> eps(n), beta(n);
+  std::vector<Vec3> up(n);
+  auto fill = [&](double t) {
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) {
+          const double x = g.cell_centre(0, i) / g.length(0), y = g.cell_centre(1, j) / g.length(1),
+                       z = g.cell_centre(2, k) / g.length(2);
+          const std::size_t c = g.packed_index(i, j, k);
+          eps[c] = 0.6 + 0.1 * std::sin(2 * M_PI * (x - t / period)) + 0.05 * std::sin(2 * M_PI * y) * std::cos(M_PI * z);
+          beta[c] = di_felice_low_re_drag_per_volume(1.0 - eps[c], kRadius, kEta);
+          up[c] = {0.3 * z, 0.05 * std::cos(2 * M_PI * x), 0.0};
+        }
+  };
+  fill(0.0);
+  s.set_phase_fields(eps, beta, up);
+  const double deps_dt = 0.1 * 2 * M_PI / period;  // the scale of d eps/dt
+  for (int step = 1; step <= 60; ++step) {
+    fill(step * dt);
+    s.set_phase_fields(eps, beta, up);
+    s.step(dt);
+    EXPECT_LT(s.mass_residual(), 1e-9 * deps_dt) << "step " << step;
+    EXPECT_LT(std::abs(s.last_step().volume_change_rate), 1e-9 * deps_dt) << "step " << step;
+  }
+  // The flow is really driven: the pressure and the vertical velocity are not trivial.
+  double wmax = 0;
+  for (int k = 1; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) wmax = std::max(wmax, std::abs(s.fields().velocity[2][g.index(i, j, k)]));
+  EXPECT_GT(wmax, 1e-4);
+}
+
+// Hydrostatics through a random bed: eps grad p = eps rho g has the solution grad p = rho g,
+// u = 0. A scheme with pressure-velocity decoupling would show an odd-even pressure mode or
+// spurious currents; the MAC projection must show neither.
+TEST(FluidPressure, NoCheckerboardNoSpuriousCurrents) {
+  FluidParams p = shear_params({6, 6, 12}, {60e-6, 60e-6, 120e-6}, 0.0);
+  p.gravity = {0, 0, -9.81};
+  FluidSolver s(p);
+  const FluidGrid& g = s.grid();
+  const std::size_t n = g.owned_cells();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> phi(0.05, 0.6);
+  std::vector<double> eps(n), beta(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const double f = phi(rng);
+    eps[c] = 1.0 - f;
+    beta[c] = di_felice_low_re_drag_per_volume(f, kRadius, kEta);
+  }
+  s.set_phase_fields(eps, beta, std::vector<Vec3>(n));
+  // The incremental projection relaxes geometrically to the hydrostatic state (~ x50 per 20 steps).
+  for (int step = 0; step < 150; ++step) s.step(1e-4);
+  double umax = 0, mode = 0, dev = 0;
+  const double mean_z = 0.5 * g.length(2);
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const Vec3 u = s.cell_velocity(i, j, k);
+        umax = std::max(umax, norm(u));
+        const double pr = s.fields().pressure[g.index(i, j, k)];
+        mode += ((i + j + k) % 2 ? -1.0 : 1.0) * pr;
+        dev = std::max(dev, std::abs(pr - kRho * p.gravity.z * (g.cell_centre(2, k) - mean_z)));
+      }
+  const double p_range = kRho * 9.81 * g.length(2);
+  EXPECT_LT(umax, 1e-12);                                   // m/s (g dt = 1e-3 m/s)
+  EXPECT_LT(std::abs(mode) / static_cast<double>(n), 1e-10 * p_range);  // odd-even mode
+  EXPECT_LT(dev, 1e-9 * p_range);                           // exactly hydrostatic
+}
+
+// Table I time step with 10 um cells and Di Felice drag up to jamming (n beta dt/(eps rho) =
+// 0.35 at phi = 0.64), plus a layer with 1000 times that drag (ratio ~350, where an explicit
+// drag would diverge at once): the point-implicit drag must stay stable and bounded.
+TEST(FluidStability, PaperTimeStepWithJammingDrag) {
+  const double U = 0.5, dt = 1e-7;
+  FluidSolver s(shear_params({7, 7, 33}, {70e-6, 70e-6, 330e-6}, U));
+  const FluidGrid& g = s.grid();
+  const std::size_t n = g.owned_cells();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> phi(0.1, 0.64), vel(-0.5, 0.5);
+  std::vector<double> eps(n), beta(n);
+  std::vector<Vec3> up(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const double f = phi(rng);
+    eps[c] = 1.0 - f;
+    beta[c] = di_felice_low_re_drag_per_volume(f, kRadius, kEta);
+    up[c] = {0.5 * U + 0.2 * vel(rng), 0.2 * vel(rng), 0.2 * vel(rng)};
+  }
+  const double beta_jam = di_felice_low_re_drag_per_volume(0.64, kRadius, kEta);
+  EXPECT_NEAR(beta_jam * dt / (0.36 * kRho), 0.346, 0.001);
+  for (int k = 14; k < 18; ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const std::size_t c = g.packed_index(i, j, k);
+        eps[c] = 0.36;
+        beta[c] = 1000.0 * beta_jam;
+      }
+  s.set_phase_fields(eps, beta, up);
+  s.initialise_simple_shear();
+  EXPECT_GT(s.max_stable_time_step(), dt);
+  for (int step = 0; step < 200; ++step) {
+    s.step(dt);
+    ASSERT_LT(s.mass_residual(), 1e-9 * U / g.min_spacing()) << "step " << step;
+  }
+  double umax = 0;
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) umax = std::max(umax, norm(s.cell_velocity(i, j, k)));
+  EXPECT_TRUE(std::isfinite(umax));
+  EXPECT_LT(umax, 1.5 * U);  // bounded by the wall and solid velocities
+}
+
+TEST(FluidSampling, VelocityAtIsExactForLinearShearAndPeriodic) {
+  const double U = 0.5, Lz = 1e-3;
+  FluidSolver s(shear_params({3, 2, 10}, {0.3e-3, 0.2e-3, Lz}, U));
+  s.initialise_simple_shear();
+  for (double z : {0.0, 1e-6, 0.03e-3, 0.5e-3, 0.97e-3, Lz}) {
+    for (double x : {-0.37e-3, 0.0, 0.11e-3, 0.299e-3}) {
+      const Vec3 u = s.velocity_at({x, 0.13e-3, z});
+      EXPECT_NEAR(u.x, U * z / Lz, 1e-15) << "x = " << x << " z = " << z;
+      EXPECT_NEAR(u.y, 0.0, 1e-15);
+      EXPECT_NEAR(u.z, 0.0, 1e-15);
+    }
+  }
+}
+
+TEST(FluidInput, BadParametersNameKeyValueAndAllowed) {
+  FluidParams p;
+  p.viscosity = -1;
+  try {
+    FluidSolver s(p);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "fluid.viscosity");
+    EXPECT_EQ(e.value(), "-1");
+    EXPECT_FALSE(e.allowed().empty());
+  }
+  FluidParams q;
+  q.cells = {7, 7, 1};
+  EXPECT_THROW(FluidSolver{q}, InputError);
+  q = FluidParams{};
+  q.top_wall_velocity = {0.5, 0, 0.1};
+  EXPECT_THROW(FluidSolver{q}, InputError);
+  FluidSolver s(FluidParams{});
+  EXPECT_THROW(s.step(0.0), InputError);
+  EXPECT_THROW(s.set_uniform_phase(1.2, 0.0, {}), InputError);
+  EXPECT_THROW(s.set_uniform_phase(0.5, -1.0, {}), InputError);
+  EXPECT_THROW(s.set_phase_fields(std::vector<double>(3, 0.5), std::vector<double>(3, 0.0), std::vector<Vec3>(3)),
+               InputError);
+}
+
+TEST(FluidOutput, VtkFramesAndCollection) {
+  const auto dir = std::filesystem::temp_directory_path() / "slurry_test_fluid_vtk";
+  std::filesystem::remove_all(dir);
+  FluidSolver s(shear_params({2, 2, 4}, {20e-6, 20e-6, 40e-6}, 0.1));
+  VtkCollection vtk(dir / "fluid.pvd");
+  vtk.write_frame(s);
+  s.step(1e-7);
+  const auto second = vtk.write_frame(s);
+  EXPECT_TRUE(std::filesystem::exists(dir / "fluid_000000.vtr"));
+  std::ifstream in(second);
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("<RectilinearGrid WholeExtent=\"0 2 0 2 0 4\">"), std::string::npos);
+  EXPECT_NE(text.str().find("Name=\"fluid_velocity\""), std::string::npos);
+  const std::string pvd = vtk.pvd_text();
+  EXPECT_NE(pvd.find("file=\"fluid_000001.vtr\""), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir / "fluid.pvd"));
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FluidReference, BrinkmanLengthOfDiFeliceIsEq60WithFactor096) {
+  for (double phi : {0.1, 0.55}) {
+    const double drag = di_felice_low_re_drag_per_volume(phi, kRadius, kEta);
+    const double ratio = brinkman_length(phi, kEta, 2.5, 7.6, drag) / brinkman_length_eq60(phi, kRadius, kEta, 2.5, 7.6);
+    EXPECT_NEAR(ratio, 1.0 / std::sqrt(4.8 * 4.8 / 24.0), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace slurry
