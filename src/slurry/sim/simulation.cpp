@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -151,16 +152,30 @@ void Simulation::rebuild_neighbors() {
   if (has_fluid_) flow_.update_drag_coefficients(p_, beta_);  // beta follows the particles' new order
 }
 
+namespace {
+using Clock = std::chrono::steady_clock;
+inline double since(Clock::time_point& t) {
+  const auto now = Clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+}  // namespace
+
 void Simulation::compute_forces(PairTally* pair_tally, WallTally* wall_tally) {
   const std::size_t n = p_.size();
+  auto t = Clock::now();
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
     p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
   }
   const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
+  timers_.integration += since(t);
   add_pair_forces(p_, list_, model_, box_, ambient, dt_, buffers_, pair_tally);
+  timers_.pairs += since(t);
   if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, dt_, wall_tally);
+  timers_.walls += since(t);
   if (has_fluid_) flow_.add_forces(p_, beta_);
   else if (case_.fluid.gravity.x != 0 || case_.fluid.gravity.y != 0 || case_.fluid.gravity.z != 0)
     for (std::size_t i = 0; i < n; ++i) {
@@ -169,18 +184,28 @@ void Simulation::compute_forces(PairTally* pair_tally, WallTally* wall_tally) {
       p_.fy[i] += m * case_.fluid.gravity.y;
       p_.fz[i] += m * case_.fluid.gravity.z;
     }
+  timers_.coupling += since(t);
 }
 
 void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
+  auto t = Clock::now();
   half_kick(p_, dt_);
   if (box_.lees_edwards) box_.le_offset = std::fmod(box_.le_velocity * (time_ + dt_), box_.L.x);
   drift(p_, box_, dt_);
   time_ += dt_;
   ++steps_;
-  if (builder_.needs_rebuild(p_, list_)) rebuild_neighbors();
-  else if (has_fluid_ && steps_ % coupling_interval_ == 0) flow_.update_drag_coefficients(p_, beta_);
+  timers_.integration += since(t);
+  if (builder_.needs_rebuild(p_, list_)) {
+    rebuild_neighbors();
+    timers_.neighbors += since(t);
+  } else if (has_fluid_ && steps_ % coupling_interval_ == 0) {
+    flow_.update_drag_coefficients(p_, beta_);
+    timers_.coupling += since(t);
+  }
   compute_forces(pair_tally, wall_tally);
+  t = Clock::now();
   half_kick(p_, dt_);
+  timers_.integration += since(t);
 }
 
 void Simulation::step() { advance(nullptr, nullptr); }

@@ -33,6 +33,11 @@ struct StressSample {
   double shear(Contribution c) const { return sigma[c](2, 0); }  // x-force across z-planes
 };
 
+// Wall time per phase of the step (seconds, summed since the start), for `slurry bench`.
+struct StepTimers {
+  double pairs = 0, walls = 0, neighbors = 0, integration = 0, fluid = 0, coupling = 0, sampling = 0;
+};
+
 class Simulation {
  public:
   Simulation(const Case& c, const Packing& packing);
@@ -56,6 +61,9 @@ class Simulation {
   std::uint64_t neighbor_builds() const { return list_.builds; }
   double fluid_velocity_x(double z) const { return flow_.velocity_x(z); }
   double bg_relative_viscosity() const;  // eta_BG / eta_e at the box's phi, Eq. (42)
+  const StepTimers& timers() const { return timers_; }
+  void reset_timers() { timers_ = {}; }
+  std::size_t pair_list_size() const { return list_.pairs(); }
 
   // Recomputes the forces at the current state (for tests and for the first step).
   void compute_forces(PairTally* pair_tally, WallTally* wall_tally);
@@ -80,6 +88,7 @@ class Simulation {
   std::int64_t steps_ = 0;
   int coupling_interval_ = 1;
   bool has_fluid_ = true;
+  StepTimers timers_;
 };
 
 }  // namespace slurry
