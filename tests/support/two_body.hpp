@@ -35,10 +35,13 @@ inline Simulation make_sim(const Case& c, const std::vector<Body>& bodies) {
   }
   Simulation sim(c, pk);
   auto& p = sim.particles();
-  for (std::size_t i = 0; i < bodies.size(); ++i) {
-    p.set_velocity(i, bodies[i].v);
-    p.set_angular_velocity(i, bodies[i].w);
-  }
+  // The set is sorted by cell at construction: body b is the particle with id b.
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.id[i] == static_cast<std::int64_t>(b)) {
+        p.set_velocity(i, bodies[b].v);
+        p.set_angular_velocity(i, bodies[b].w);
+      }
   sim.compute_forces(nullptr, nullptr);
   return sim;
 }

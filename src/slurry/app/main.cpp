@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   slurry::add_check_command(app);
   slurry::add_validate_command(app);
   slurry::add_keys_command(app);
+  slurry::add_bench_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

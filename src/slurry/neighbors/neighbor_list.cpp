@@ -62,10 +62,19 @@ void NeighborBuilder::configure(const Box& box, double max_center_cutoff, double
       }
 }
 
-bool NeighborBuilder::needs_rebuild(const ParticleSet& p, const NeighborList& list) const {
+bool NeighborBuilder::needs_rebuild(const ParticleSet& p, const NeighborList& list, const Box& box) const {
   const std::size_t n = p.size();
   if (list.x0.size() != n) return true;
-  const double lim2 = 0.25 * list.skin * list.skin;
+  // Two particles close in at most twice the largest displacement; across a Lees-Edwards face
+  // the images also slide by the change of the offset since the build.
+  double slide = 0;
+  if (box.lees_edwards) {
+    slide = box.le_offset - list.le_offset0;
+    slide = std::abs(slide - box.L.x * std::nearbyint(slide / box.L.x));
+  }
+  const double lim = 0.5 * (list.skin - slide);
+  if (lim <= 0) return true;
+  const double lim2 = lim * lim;
   const double Lx = L_[0], Ly = L_[1], Lz = L_[2];
   const bool pz = periodic_z_;
   int moved = 0;
@@ -161,6 +170,7 @@ void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
   list.x0 = p.x;
   list.y0 = p.y;
   list.z0 = p.z;
+  list.le_offset0 = box.le_offset;
   ++list.builds;
 }
 

@@ -18,6 +18,7 @@ struct NeighborList {
   // orientation (the first particle relative to its partner). Zero when not in contact.
   std::vector<double> shear_x, shear_y, shear_z;
   std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
+  double le_offset0 = 0;            // Lees-Edwards offset at the last build
   double skin = 0;
   double cutoff = 0;               // centre-distance cut-off used for binning (max over pairs)
   std::uint64_t builds = 0;
@@ -30,8 +31,9 @@ class NeighborBuilder {
   // max_center_cutoff: largest a_r + a_s + reach_rs (without skin).
   void configure(const Box& box, double max_center_cutoff, double skin);
 
-  // True when some particle moved more than half the skin since the last build.
-  bool needs_rebuild(const ParticleSet& p, const NeighborList& list) const;
+  // True when a listed-out pair may have come within range: some particle moved more than
+  // half the skin (less the Lees-Edwards images' slide) since the last build.
+  bool needs_rebuild(const ParticleSet& p, const NeighborList& list, const Box& box) const;
 
   // Re-sorts the particles by cell (spatial locality; `order` returns the permutation so that
   // per-particle arrays held elsewhere can follow), then rebuilds the pair list. `pair_cut`

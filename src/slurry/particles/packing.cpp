@@ -10,8 +10,13 @@
 //    steps are small enough that no deep overlaps (which would jam the packing early) form.
 // 4. At full size, FIRE until the largest overlap is below half the bound; centres are then
 //    clamped inside the walls and the overlap is measured independently (max_overlap_of).
-// If the energy stops falling at full size, the packing is jammed: phi is out of reach, and the
-// request is refused naming particles.volume_fraction.
+// 5. If the energy stops falling at full size, the packing is jammed. Near random close packing
+//    it is then "tapped" (packing_relax.hpp, GrowthSchedule): shrunk by 0.05 in phi, let flow
+//    as a hard-sphere liquid by Monte Carlo (packing_mc.hpp), grown again; successive taps
+//    compact it. Without taps this protocol jams at about 0.643 (periodic, 1:1.4 mixture),
+//    and flat walls cost about 0.013 at 25 diameters' height; taps add about 0.01.
+// If it is still jammed after max_taps taps, or overlaps so deep that taps cannot help, phi is
+// out of reach and the request is refused naming particles.volume_fraction.
 #include "slurry/particles/packing.hpp"
 
 #include <algorithm>
@@ -164,6 +169,7 @@ Packing generate_packing_with(const PackingRequest& req, const GrowthSchedule& s
   // contacts (gap 0, which block most moves) open into gaps that moves can use.
   double mc_step = 0.05;
   auto liquid = [&](std::size_t sweeps) {
+    if (sweeps == 0) return;
     const double tol = 1e-7;
     const RelaxResult r = relaxer.relax(tol, 20000, 1000, 0.02);
     report("pre-liquid", r);
@@ -178,21 +184,10 @@ Packing generate_packing_with(const PackingRequest& req, const GrowthSchedule& s
                    phi * s * s * s, sweeps, mc.acceptance, mc.step);
     relaxer.set_positions(std::move(xs));
   };
-  // Growth stages up to `target` (<= phi), pausing for Monte Carlo at the volume fractions in
-  // `pauses` (ascending).
-  auto grow_to = [&](double target, const std::vector<double>& pauses, std::size_t sweeps) {
-    std::size_t next = 0;
-    while (next < pauses.size() && pauses[next] < phi * s * s * s * (1 - 1e-12)) ++next;
-    for (;;) {
-      const double phi_now = phi * s * s * s;
-      if (next < pauses.size() && phi_now >= pauses[next] * (1 - 1e-12)) {
-        ++next;
-        liquid(sweeps);
-        continue;
-      }
-      if (phi_now >= target * (1 - 1e-12)) break;
-      double phi_next = std::min(target, phi_now + sched.phi_step);
-      if (next < pauses.size()) phi_next = std::min(phi_next, pauses[next]);
+  // Growth stages (relaxed, athermal) from the current scale up to full size.
+  auto grow = [&]() {
+    while (s < 1) {
+      const double phi_next = std::min(phi, phi * s * s * s + sched.phi_step);
       s = (phi_next >= phi) ? 1.0 : std::cbrt(phi_next / phi);
       relaxer.set_scale(s);
       report("grow", relaxer.relax(sched.stage_tolerance, sched.stage_iterations));
@@ -201,38 +196,48 @@ Packing generate_packing_with(const PackingRequest& req, const GrowthSchedule& s
 
   relaxer.set_scale(s);
   report("start", relaxer.relax(sched.stage_tolerance, sched.stage_iterations));
-  std::vector<double> pauses;
-  if (sched.liquid_sweeps > 0)
-    for (double p = sched.phi_liquid; p <= sched.phi_liquid_end + 1e-9; p += sched.liquid_every)
-      if (pauses.empty() || std::min(p, phi) > pauses.back() + 0.5 * sched.liquid_every)
-        pauses.push_back(std::min(p, phi));
-  grow_to(phi, pauses, sched.liquid_sweeps);
+  grow();
 
   // At full size: relax below the bound. If the packing jams, "tap" it: shrink, let it flow as
   // a hard-sphere liquid, regrow (each tap is a fresh, denser-on-average try).
   const double bound = req.max_overlap;  // in units of a_min
   double tolerance = 0.5 * bound;
   double measured = 0;
-  std::size_t taps = 0, clamps = 0;
+  std::size_t taps = 0, clamps = 0, taps_since_best = 0;
+  double best_energy = HUGE_VAL;
+  double a_mean = 0;
+  for (double ai : a) a_mean += ai / static_cast<double>(n);
   for (;;) {
     const RelaxResult r =
         relaxer.relax(tolerance, sched.final_iterations, sched.stall_window, sched.stall_drop);
     report("final", r);
     if (!r.converged) {
-      if (taps == sched.max_taps)
+      // How far above its jamming point the packing sits: with about 3 contacts per particle
+      // E/N ~ 1.5 <overlap^2>, and a mean overlap delta compresses the diameters by delta/(2 a).
+      const double rms_overlap = std::sqrt(r.energy / (1.5 * static_cast<double>(n)));
+      const double excess = 3 * phi * rms_overlap / (2 * a_mean);
+      if (r.energy < best_energy) {
+        best_energy = r.energy;
+        taps_since_best = 0;
+      } else {
+        ++taps_since_best;
+      }
+      if (sched.verbose) std::fprintf(stderr, "packing jammed: excess phi ~ %.4f\n", excess);
+      if (taps == sched.max_taps || excess > sched.hopeless_excess ||
+          taps_since_best > sched.taps_without_progress)
         throw InputError(
             "particles.volume_fraction", str(phi_req),
-            "a lower volume fraction: the random packing jammed at phi = " + str(phi) +
-                " with overlaps up to " + str(r.max_overlap) + " of the smallest radius (bound " +
-                str(bound) + "), also after " + std::to_string(taps) +
-                " re-tries; random packings of one or two sizes jam near 0.64-0.66, less with "
-                "walls close together (by about 0.3 diameters per wall over the box height)");
+            "a lower volume fraction: the random packing jams (near phi ~ " +
+                str(std::round((phi - excess) * 1000) / 1000) + " here), leaving overlaps up to " +
+                str(r.max_overlap) + " of the smallest radius (bound " + str(bound) + ") after " +
+                std::to_string(taps) +
+                " re-tries; random packings of one or two sizes jam near 0.64-0.66, less between "
+                "walls close together (each wall costs about 0.3 diameters of packing)");
       ++taps;
       s = std::cbrt(std::max(phi - sched.tap_depth, 0.5 * phi) / phi);
       relaxer.set_scale(s);
       liquid(sched.tap_sweeps);
-      s = std::cbrt(std::max(phi - sched.tap_depth, 0.5 * phi) / phi);
-      grow_to(phi, {}, 0);
+      grow();
       continue;
     }
     relaxer.clamp_to_walls();

@@ -5,7 +5,9 @@
 // Method ("grow and relax", see packing.cpp): random centres with the radii scaled down, then
 // the radius scale is raised towards 1 in small steps; after each step the overlaps are
 // relaxed by minimising the harmonic overlap energy (pairwise and particle-wall) with FIRE on
-// a Verlet list. At full size the relaxation runs until the largest overlap is below the bound.
+// a Verlet list. At full size the relaxation runs until the largest overlap is below the bound;
+// if the packing jams first, it is "tapped" (shrunk, stirred by hard-sphere Monte Carlo, grown
+// again) a few times, which carries it some 0.01 past the plain protocol's jamming point.
 // All randomness comes from one std::mt19937_64 seeded with `seed`; every parallel loop writes
 // per particle and every sum is taken over fixed blocks, so the output is bit-identical for a
 // given seed whatever the number of OpenMP threads.

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 namespace slurry::packing_detail {
 
@@ -55,7 +53,6 @@ MonteCarloResult hard_sphere_sweeps(const RelaxBox& box, std::vector<Vec3>& x,
       }
     }
     accepted_total += accepted;
-    if (std::getenv("MCDBG") && sweep % 50 == 0) std::fprintf(stderr, "sweep %zu rate %.3f step %.4g\n", sweep, static_cast<double>(accepted) / static_cast<double>(n), step);
     const double rate = static_cast<double>(accepted) / static_cast<double>(n);
     if (rate > 0.5) step = std::min(step * 1.1, step_cap);
     else if (rate < 0.3) step *= 0.9;

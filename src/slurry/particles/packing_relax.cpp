@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <utility>
 
 namespace slurry::packing_detail {
@@ -165,7 +163,6 @@ RelaxResult OverlapRelaxer::relax(double tolerance, std::size_t max_iterations,
     r.iterations = it;
     if (mo < tolerance) { r.converged = true; break; }
     if (it >= max_iterations) break;
-    if (std::getenv("RDBG") && it % 1000 == 0) std::fprintf(stderr, "  it %zu E %.4g mo %.4g dt %.3g\n", it, energy, mo, dt);
     if (stall_window > 0 && it % stall_window == 0) {
       if (window_energy >= 0 && energy > (1 - min_drop) * window_energy) { r.stalled = true; break; }
       window_energy = energy;

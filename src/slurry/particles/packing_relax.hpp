@@ -26,17 +26,21 @@ struct GrowthSchedule {
   double phi_step = 0.01;          // increase per growth stage
   double stage_tolerance = 0.02;   // each stage relaxes until max overlap < this (unit: a_min)
   std::size_t stage_iterations = 200;   // ... or this many FIRE iterations
-  double phi_liquid = 0.55;        // growth pauses from here ...
-  double phi_liquid_end = 0.62;    // ... to here ...
-  double liquid_every = 0.01;      // ... at this interval, for hard-sphere Monte Carlo ...
-  std::size_t liquid_sweeps = 100; // ... of this many sweeps (0: none)
-  double liquid_shrink = 0.01;     // with the radii scaled by 1 - this during the sweeps
-  std::size_t final_iterations = 100000;  // cap at full size
+  std::size_t final_iterations = 20000;  // cap at full size before a tap (below)
   std::size_t stall_window = 1000;  // full size: give up if the energy fell by less than
   double stall_drop = 0.02;         // this fraction over the last stall_window iterations
-  std::size_t max_taps = 8;         // jammed at full size: re-tries, each shrinking by
-  double tap_depth = 0.02;          // this much volume fraction, then Monte Carlo of
-  std::size_t tap_sweeps = 200;     // this many sweeps, then growing again
+  // Jammed at full size: "tap" (as one compacts a granular packing): shrink by tap_depth in
+  // volume fraction, run tap_sweeps of hard-sphere Monte Carlo (radii a further liquid_shrink
+  // smaller), grow again. Each tap is a new try from a liquid-like state; successive taps
+  // compact the packing, so the density reached rises with the number of taps.
+  std::size_t max_taps = 12;
+  double tap_depth = 0.05;
+  std::size_t tap_sweeps = 1000;
+  double liquid_shrink = 0.01;
+  // Give up when jammed this far (estimated, in phi) above the jamming point, where taps
+  // cannot help, or when this many taps in a row did not lower the energy.
+  double hopeless_excess = 0.025;
+  std::size_t taps_without_progress = 3;
   bool verbose = false;             // progress of each stage on stderr (for tuning)
 };
 

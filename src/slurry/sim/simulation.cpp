@@ -162,7 +162,7 @@ inline double since(Clock::time_point& t) {
 }
 }  // namespace
 
-void Simulation::compute_forces(PairTally* pair_tally, WallTally* wall_tally) {
+void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt) {
   const std::size_t n = p_.size();
   auto t = Clock::now();
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
@@ -172,9 +172,9 @@ void Simulation::compute_forces(PairTally* pair_tally, WallTally* wall_tally) {
   }
   const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
   timers_.integration += since(t);
-  add_pair_forces(p_, list_, model_, box_, ambient, dt_, buffers_, pair_tally);
+  add_pair_forces(p_, list_, model_, box_, ambient, history_dt, buffers_, pair_tally);
   timers_.pairs += since(t);
-  if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, dt_, wall_tally);
+  if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_tally);
   timers_.walls += since(t);
   if (has_fluid_) flow_.add_forces(p_, beta_);
   else if (case_.fluid.gravity.x != 0 || case_.fluid.gravity.y != 0 || case_.fluid.gravity.z != 0)
@@ -195,14 +195,14 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   time_ += dt_;
   ++steps_;
   timers_.integration += since(t);
-  if (builder_.needs_rebuild(p_, list_)) {
+  if (builder_.needs_rebuild(p_, list_, box_)) {
     rebuild_neighbors();
     timers_.neighbors += since(t);
   } else if (has_fluid_ && steps_ % coupling_interval_ == 0) {
     flow_.update_drag_coefficients(p_, beta_);
     timers_.coupling += since(t);
   }
-  compute_forces(pair_tally, wall_tally);
+  evaluate_forces(pair_tally, wall_tally, dt_);
   t = Clock::now();
   half_kick(p_, dt_);
   timers_.integration += since(t);

@@ -65,10 +65,14 @@ class Simulation {
   void reset_timers() { timers_ = {}; }
   std::size_t pair_list_size() const { return list_.pairs(); }
 
-  // Recomputes the forces at the current state (for tests and for the first step).
-  void compute_forces(PairTally* pair_tally, WallTally* wall_tally);
+  // Recomputes the forces at the current state without advancing the tangential springs
+  // (for the first step, and for probing a state in tests).
+  void compute_forces(PairTally* pair_tally, WallTally* wall_tally) { evaluate_forces(pair_tally, wall_tally, 0.0); }
 
  private:
+  // history_dt: the time over which the contact springs integrate the tangential slip (dt in
+  // the step; 0 for a probe, so that evaluating a state twice does not change it).
+  void evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt);
   void advance(PairTally* pair_tally, WallTally* wall_tally);
   void rebuild_neighbors();
 

@@ -1,0 +1,292 @@
+#include "slurry/coupling/fluid_particle_coupling.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+#include <fmt/core.h>
+
+#include "slurry/core/error.hpp"
+#include "slurry/core/parallel.hpp"
+#include "slurry/coupling/drag.hpp"
+#include "slurry/coupling/fluid_stress_sampling.hpp"
+
+namespace slurry {
+
+namespace {
+
+double sphere_volume(double a) { return 4.0 / 3.0 * std::numbers::pi * a * a * a; }
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<std::size_t>& from) {
+  if (v.size() != from.size()) return;
+  std::vector<T> out(v.size());
+  for (std::size_t r = 0; r < from.size(); ++r) out[r] = v[from[r]];
+  v.swap(out);
+}
+
+void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from) {
+  if (s.particles() != from.size()) return;
+  ParticleCellShares out;
+  out.offset.resize(from.size() + 1);
+  out.offset[0] = 0;
+  out.share.reserve(s.share.size());
+  for (std::size_t r = 0; r < from.size(); ++r) {
+    for (const CellShare& c : s.of(from[r])) out.share.push_back(c);
+    out.offset[r + 1] = out.share.size();
+  }
+  s = std::move(out);
+}
+
+}  // namespace
+
+FluidParticleCoupling::FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params)
+    : grid_(grid), rho_(fluid.density), eta_(fluid.viscosity), params_(params) {
+  if (!(params_.min_void_fraction > 0.0 && params_.min_void_fraction < 1.0))
+    throw InputError("coupling.min_void_fraction", fmt::format("{:g}", params_.min_void_fraction), "in (0, 1)");
+  const std::size_t n = grid_.owned_cells();
+  solid_volume_.assign(n, 0.0);
+  eps_.assign(n, 1.0);
+  n_beta_.assign(n, 0.0);
+  u_p_.assign(n, Vec3{});
+  body_force_.assign(n, Vec3{});
+  drag_sum_cell_.assign(n, Vec3{});
+}
+
+// Per-particle data are stored in the order of the last call; if the caller re-sorted the
+// particles since (neighbour-list rebuild), find each particle's old row through its id.
+void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
+  const std::size_t n = p.size();
+  if (ids_.size() != n) return;  // a new set: nothing to carry over (checked by the callers)
+  if (std::equal(ids_.begin(), ids_.end(), p.id.begin())) return;
+  std::unordered_map<std::int64_t, std::size_t> row;
+  row.reserve(n);
+  for (std::size_t r = 0; r < n; ++r)
+    if (!row.emplace(ids_[r], r).second)
+      throw RuntimeFailure("fluid-particle coupling: particle ids are not unique, cannot follow a re-sort");
+  std::vector<std::size_t> from(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    const auto it = row.find(p.id[r]);
+    if (it == row.end())
+      throw RuntimeFailure(fmt::format("fluid-particle coupling: particle id {} unknown since the last coupling "
+                                       "(call to_fluid after inserting particles)", p.id[r]));
+    from[r] = it->second;
+  }
+  permute(beta_, from);
+  permute(drag_accumulated_, from);
+  permute(buoyancy_, from);
+  permute(omega_fluid_, from);
+  permute_rows(shares_, from);
+  ids_.assign(p.id.begin(), p.id.end());
+}
+
+void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
+  const FluidGrid& g = grid_;
+  if (fluid.grid().nx() != g.nx() || fluid.grid().ny() != g.ny() || fluid.grid().nz() != g.nz() ||
+      fluid.grid().length(0) != g.length(0) || fluid.grid().length(1) != g.length(1) ||
+      fluid.grid().length(2) != g.length(2))
+    throw InputError("fluid-particle coupling", "a fluid grid other than the coupling's", "the same FluidGrid");
+  const std::size_t n = p.size(), nc = g.owned_cells();
+  const double vc = g.cell_volume();
+  follow_ids(p);
+
+  // 1. The drag the particles received over the interval that ends now (Eq. 19): its mean per
+  //    particle, given to the cells with the shares that were in force during the interval.
+  const bool have_interval = steps_accumulated_ > 0 && drag_accumulated_.size() == n && shares_.particles() == n;
+  std::fill(drag_sum_cell_.begin(), drag_sum_cell_.end(), Vec3{});
+  Vec3 particle_total{};
+  if (have_interval) {
+    const double inv = 1.0 / static_cast<double>(steps_accumulated_);
+    for (std::size_t r = 0; r < n; ++r) {
+      const Vec3 f = drag_accumulated_[r] * inv;
+      particle_total += f;
+      for (const CellShare& s : shares_.of(r)) drag_sum_cell_[s.cell] += s.fraction * f;
+    }
+  }
+  exchange_.steps = have_interval ? static_cast<std::size_t>(steps_accumulated_) : 0;
+
+  // 2. Divided approach at the current positions: solid volume per cell, eps (clamped).
+  compute_shares(g, p.x, p.y, p.z, p.radius, shares_);
+  std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
+  solid_volume_per_cell(shares_, p.radius, solid_volume_);
+  clamped_ = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    const double eps = 1.0 - solid_volume_[c] / vc;
+    if (eps < params_.min_void_fraction) ++clamped_;
+    eps_[c] = std::max(eps, params_.min_void_fraction);
+  }
+
+  // 3. Solid velocity per cell, Eq. (21), weighted by the particle volume in the cell.
+  std::fill(u_p_.begin(), u_p_.end(), Vec3{});
+  for (std::size_t r = 0; r < n; ++r) {
+    const double vp = sphere_volume(p.radius[r]);
+    const Vec3 u = p.velocity(r);
+    for (const CellShare& s : shares_.of(r)) u_p_[s.cell] += (s.fraction * vp) * u;
+  }
+  for (std::size_t c = 0; c < nc; ++c) u_p_[c] = solid_volume_[c] > 0 ? u_p_[c] / solid_volume_[c] : Vec3{};
+
+  // 4. Drag coefficients, Eqs. (20)-(23), with the cell's eps and slip |<u>_e - <u>_p|
+  //    (<u>_e at the cell centre), per particle radius:
+  //    beta_r = sum_c w_rc beta_c(a_r),   n beta_c V_c = sum_r w_rc beta_c(a_r).
+  std::vector<double> slip(nc);
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const std::size_t c = g.packed_index(i, j, k);
+        slip[c] = norm(fluid.cell_velocity(i, j, k) - u_p_[c]);
+      }
+  beta_.assign(n, 0.0);
+  std::fill(n_beta_.begin(), n_beta_.end(), 0.0);
+  for (std::size_t r = 0; r < n; ++r) {
+    const double a = p.radius[r];
+    double b = 0.0;
+    for (const CellShare& s : shares_.of(r)) {
+      const double bc = s.fraction * di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
+      b += bc;
+      n_beta_[s.cell] += bc;
+    }
+    beta_[r] = b;
+  }
+  for (double& v : n_beta_) v /= vc;
+
+  // 1'. No DEM step since the last coupling (first coupling, or particles inserted): the
+  //     instantaneous drag at the coupling, with the new shares and beta.
+  if (!have_interval) {
+    for (std::size_t r = 0; r < n; ++r) {
+      const Vec3 f = beta_[r] * (fluid.velocity_at(p.position(r)) - p.velocity(r));
+      particle_total += f;
+      for (const CellShare& s : shares_.of(r)) drag_sum_cell_[s.cell] += s.fraction * f;
+    }
+  }
+
+  // 5. The implicit drag n beta (u_e - u_p) as the solver will evaluate it on its faces (arithmetic
+  //    means of the two cells, u_e on the face), at the current fluid velocity, brought back to
+  //    the cells as the mean of each cell's two faces (z: the wall faces carry no unknown, 0).
+  //    The body force f_b = E - D/V makes the fluid receive exactly -D at the hand-over state:
+  //    fluid drag = f_b - n beta (u_e - u_p) = -D/V; the implicit part only relaxes the change
+  //    of u_e over the step (-n beta (u^{n+1} - u^n), zero at steady state).
+  const FluidFields& f = fluid.fields();
+  std::vector<Vec3> implicit(nc, Vec3{});
+  auto wrap = [](int i, int n_) { return i < 0 ? i + n_ : (i >= n_ ? i - n_ : i); };
+  for (int d = 0; d < 3; ++d)
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) {
+          int cell[3] = {i, j, k};
+          // The face on the low side of (i, j, k) along d, between cells lo and (i, j, k).
+          double e_face = 0.0;
+          const bool wall = d == 2 && k == 0;
+          if (!wall) {
+            int lo[3] = {i, j, k};
+            lo[d] -= 1;
+            if (d < 2) lo[d] = wrap(lo[d], g.n(d));
+            const std::size_t c = g.packed_index(i, j, k), cl = g.packed_index(lo[0], lo[1], lo[2]);
+            const double nb = 0.5 * (n_beta_[c] + n_beta_[cl]);
+            const double up = 0.5 * (u_p_[c][d] + u_p_[cl][d]);
+            e_face = nb * (f.velocity[d][g.index(i, j, k)] - up);
+          }
+          // Half of this face goes to each of its two cells.
+          const std::size_t c = g.packed_index(cell[0], cell[1], cell[2]);
+          double* ec = d == 0 ? &implicit[c].x : (d == 1 ? &implicit[c].y : &implicit[c].z);
+          *ec += 0.5 * e_face;
+          if (!wall) {
+            int lo[3] = {i, j, k};
+            lo[d] -= 1;
+            if (d < 2) lo[d] = wrap(lo[d], g.n(d));
+            const std::size_t cl = g.packed_index(lo[0], lo[1], lo[2]);
+            double* el = d == 0 ? &implicit[cl].x : (d == 1 ? &implicit[cl].y : &implicit[cl].z);
+            *el += 0.5 * e_face;
+          }
+        }
+  Vec3 fluid_total{};
+  for (std::size_t c = 0; c < nc; ++c) {
+    body_force_[c] = implicit[c] - drag_sum_cell_[c] / vc;
+    fluid_total += vc * (body_force_[c] - implicit[c]);
+  }
+  exchange_.particle_drag = particle_total;
+  exchange_.fluid_drag = fluid_total;
+
+  fluid.set_phase_fields(eps_, n_beta_, u_p_);
+  fluid.set_body_force(body_force_);
+
+  // New interval.
+  ids_.assign(p.id.begin(), p.id.end());
+  drag_accumulated_.assign(n, Vec3{});
+  steps_accumulated_ = 0;
+  buoyancy_.assign(n, Vec3{});
+  omega_fluid_.assign(n, Vec3{});
+  ready_ = true;
+  sampled_ = false;
+  rotation_sampled_ = false;
+}
+
+void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation) {
+  const std::size_t n = p.size();
+  effective_stress_divergence(fluid, div_stress_);
+  for (std::size_t r = 0; r < n; ++r) {
+    Vec3 d{};
+    for (const CellShare& s : shares_.of(r)) d += s.fraction * div_stress_[s.cell];
+    buoyancy_[r] = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
+  }
+  if (rotation) {
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::size_t r = 0; r < n; ++r) omega_fluid_[r] = fluid_rotation_at(fluid, p.position(r));
+    rotation_sampled_ = true;
+  }
+  sampled_ = true;
+  sampled_fluid_step_ = fluid.steps();
+  sampled_fluid_time_ = fluid.time();
+}
+
+Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque) {
+  const std::size_t n = p.size();
+  if (!ready_ || ids_.size() != n || beta_.size() != n)
+    throw RuntimeFailure(fmt::format("fluid-particle coupling: {} particles but the last to_fluid saw {} "
+                                     "(call to_fluid first, and after inserting or removing particles)",
+                                     n, beta_.size()));
+  follow_ids(p);
+  const bool fluid_changed = fluid.steps() != sampled_fluid_step_ || fluid.time() != sampled_fluid_time_;
+  if (!sampled_ || fluid_changed)
+    sample_fluid(p, fluid, stokes_torque);
+  else if (stokes_torque && !rotation_sampled_)
+    sample_fluid(p, fluid, true);
+
+  const double torque_coeff = 8.0 * std::numbers::pi * eta_;  // Eq. (25): 8 pi eta a^3
+  double dx = 0, dy = 0, dz = 0, bx = 0, by = 0, bz = 0, lx = 0, ly = 0, lz = 0;
+#pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz, bx, by, bz, lx, ly, lz) if (n >= kParallelThreshold)
+  for (std::size_t r = 0; r < n; ++r) {
+    const Vec3 fd = beta_[r] * (fluid.velocity_at(p.position(r)) - p.velocity(r));  // Eq. (18)
+    const Vec3 fb = buoyancy_[r];
+    p.fx[r] += fd.x + fb.x;
+    p.fy[r] += fd.y + fb.y;
+    p.fz[r] += fd.z + fb.z;
+    drag_accumulated_[r] += fd;
+    dx += fd.x;
+    dy += fd.y;
+    dz += fd.z;
+    bx += fb.x;
+    by += fb.y;
+    bz += fb.z;
+    if (stokes_torque) {
+      const double a = p.radius[r];
+      const Vec3 l = (torque_coeff * a * a * a) * (omega_fluid_[r] - p.angular_velocity(r));
+      p.tx[r] += l.x;
+      p.ty[r] += l.y;
+      p.tz[r] += l.z;
+      lx += l.x;
+      ly += l.y;
+      lz += l.z;
+    }
+  }
+  ++steps_accumulated_;
+  buoyancy_total_ = {bx, by, bz};
+  torque_total_ = {lx, ly, lz};
+  return {dx, dy, dz};
+}
+
+double FluidParticleCoupling::exchange_residual() const {
+  return norm(exchange_.particle_drag + exchange_.fluid_drag);
+}
+
+}  // namespace slurry

@@ -1,0 +1,117 @@
+#pragma once
+// Two-way coupling of the resolved fluid (fluid/) and the particles (Eqs. 10-14, 18-25):
+// void fraction by the divided approach, cell-averaged solid velocity (Eq. 21), the drag
+// coefficient per cell (Di Felice, Eqs. 20-23) and its sum n beta (Eq. 24), the drag on each
+// particle (Eq. 18), its exact reaction on the fluid (Eq. 19), the buoyancy -V_p div <S>*_e
+// (Eq. 14) and, optionally, the Stokes torque (Eq. 25). docs/physics_coupling.md has the
+// derivations, the choices and the measured errors.
+//
+// Use in the DEM step loop (coupling_interval DEM steps per fluid step, DESIGN.md §2):
+//   every coupling (before the fluid step):  coupling.to_fluid(particles, fluid); fluid.step(dt_cfd);
+//   every DEM step (in the force stage):     coupling.add_to_particles(particles, fluid, stokes_torque);
+// add_to_particles must be called exactly once per DEM step: it accumulates the particle drags
+// whose interval mean the next to_fluid hands to the fluid, so that the momentum the particles
+// receive over an interval is exactly the momentum the fluid gives up (one interval later).
+//
+// Frozen between couplings (computed by to_fluid from the state at the coupling): the 29-point
+// cell shares of each particle, eps, <u>_p and n beta per cell, beta_r per particle, the body
+// force handed to the fluid. Frozen between fluid steps (sampled on the first add_to_particles
+// after a fluid step): the buoyancy -V_p div S* and the fluid rotation at each particle.
+// Evaluated every DEM step: the fluid velocity at the particle centre, u_e(x_r), and the
+// particle's own velocity and angular velocity in f_d,r = beta_r (u_e(x_r) - u_r) and
+// l_r = 8 pi eta a^3 (omega_e - omega_r) (the drag relaxes the particle velocity on the time
+// m/beta, which may be shorter than a coupling interval; freezing it would be unstable there).
+//
+// Particle re-sorting between couplings is allowed: per-particle data follow ParticleSet::id
+// (ids must then be unique). Inserting or removing particles requires a to_fluid before the
+// next add_to_particles.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "slurry/core/vec3.hpp"
+#include "slurry/coupling/void_fraction.hpp"
+#include "slurry/fluid/fluid_grid.hpp"
+#include "slurry/fluid/fluid_params.hpp"
+#include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/particles/particle_set.hpp"
+
+namespace slurry {
+
+struct CouplingParams {
+  // Cells whose divided-approach solid fraction exceeds 1 - min_void_fraction are handed to the
+  // fluid (and the drag closure) with eps = min_void_fraction (CFDEM's alphaMin). The solid
+  // volume per cell itself is never clamped; clamped_cells() reports how many cells were.
+  double min_void_fraction = 0.1;
+};
+
+// The momentum handed over at the last to_fluid (N).
+struct CouplingExchange {
+  Vec3 particle_drag;  // sum over particles of the drag they received (mean over the interval)
+  Vec3 fluid_drag;     // what the fluid receives: sum over cells of V_c (f_b - n beta (u_e - u_p))
+                       // at the fluid state of the hand-over, the implicit part evaluated on the
+                       // faces exactly as the solver does
+  std::size_t steps = 0;  // DEM steps in the interval (0: instantaneous drag at the coupling)
+};
+
+class FluidParticleCoupling {
+ public:
+  FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params = {});
+
+  // Void fraction, solid velocity, n beta per cell and the explicit exchange term
+  // -> fluid.set_phase_fields(eps, n beta, <u>_p) and fluid.set_body_force(f_b).
+  void to_fluid(const ParticleSet& p, FluidSolver& fluid);
+
+  // Adds drag (Eq. 18) and buoyancy (Eq. 14) to p.fx, p.fy, p.fz and, if stokes_torque, the
+  // Stokes torque (Eq. 25) to p.tx, p.ty, p.tz. Returns the total drag given to the particles
+  // (the part exchanged with the fluid through Eq. 19); last_buoyancy() and last_torque() give
+  // the other totals. Not weight: m g is the particles' own body force (Eq. 7).
+  Vec3 add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque);
+
+  // |sum particle drag + fluid-side drag| of the last to_fluid (N); zero to round-off.
+  double exchange_residual() const;
+  const CouplingExchange& last_exchange() const { return exchange_; }
+  Vec3 last_buoyancy() const { return buoyancy_total_; }
+  Vec3 last_torque() const { return torque_total_; }
+
+  // Per cell (packed order), as handed to the fluid at the last to_fluid.
+  std::span<const double> solid_volume() const { return solid_volume_; }   // m^3, unclamped
+  std::span<const double> void_fraction() const { return eps_; }            // clamped
+  std::span<const double> drag_coefficient() const { return n_beta_; }      // n beta, kg m^-3 s^-1
+  std::span<const Vec3> solid_velocity() const { return u_p_; }             // Eq. (21)
+  std::span<const Vec3> body_force() const { return body_force_; }          // N/m^3
+  std::size_t clamped_cells() const { return clamped_; }
+  // Per particle (the order of the last call).
+  std::span<const double> particle_drag_coefficient() const { return beta_; }  // beta_r, kg/s
+  std::span<const Vec3> particle_buoyancy() const { return buoyancy_; }         // N
+  const ParticleCellShares& shares() const { return shares_; }
+  const CouplingParams& params() const { return params_; }
+
+ private:
+  void follow_ids(const ParticleSet& p);
+  void sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation);
+
+  FluidGrid grid_;
+  double rho_, eta_;
+  CouplingParams params_;
+
+  ParticleCellShares shares_, shares_previous_;
+  std::vector<double> solid_volume_, eps_, n_beta_;
+  std::vector<Vec3> u_p_, body_force_, drag_sum_cell_;
+  std::size_t clamped_ = 0;
+
+  std::vector<std::int64_t> ids_;
+  std::vector<double> beta_;
+  std::vector<Vec3> drag_accumulated_, buoyancy_, omega_fluid_;
+  long steps_accumulated_ = 0;
+  bool ready_ = false, sampled_ = false, rotation_sampled_ = false;
+  long sampled_fluid_step_ = -1;
+  double sampled_fluid_time_ = -1;
+
+  CouplingExchange exchange_;
+  Vec3 buoyancy_total_, torque_total_;
+  std::vector<Vec3> div_stress_;  // work array
+};
+
+}  // namespace slurry

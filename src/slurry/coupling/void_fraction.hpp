@@ -1,0 +1,77 @@
+#pragma once
+// Void fraction by the "divided approach" (Blais, Lassaigne, Goniva, Fradette & Bertrand,
+// J. Comput. Phys. 318 (2016); CFDEM's `divided` voidfraction model), used by the paper
+// (Sec. IV) to compute the local solid volume fraction phi = 1 - eps per CFD cell.
+//
+// Each particle of radius R is represented by 29 points, each carrying 1/29 of its volume:
+//   - its centre;
+//   - 14 points on the sphere of radius 0.623926 R and 14 on the sphere of radius 0.917902 R,
+//     namely the 6 axis directions (+-e_x, +-e_y, +-e_z) and the 8 cube diagonals
+//     (+-1, +-1, +-1)/sqrt(3).
+// (The two radii split the sphere into three shells of equal volume weight around the centre
+// point; see Blais et al. 2016.) A point's share goes to the fluid cell that contains it:
+//   - x, y (periodic): the point is wrapped into the box, so a particle straddling a periodic
+//     face gives part of its volume to the cells on the other side;
+//   - z (walls at 0 and Lz): a point outside [0, Lz] lies beyond a wall, where there is no
+//     fluid cell; its share is given back to the cell of the particle's centre, so no volume is
+//     lost (CFDEM does the same for points outside the mesh).
+// Total solid volume is therefore conserved: sum over cells = sum over particles of V_p (to
+// round-off: 29 shares of V/29 each).
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "slurry/core/vec3.hpp"
+#include "slurry/fluid/fluid_grid.hpp"
+
+namespace slurry {
+
+inline constexpr int kDividedPoints = 29;
+inline constexpr double kDividedInnerRadius = 0.623926;  // relative to R
+inline constexpr double kDividedOuterRadius = 0.917902;  // relative to R
+
+// The 29 offsets of the divided approach for a particle of radius R (centre first).
+std::array<Vec3, kDividedPoints> divided_points(double radius);
+
+// Packed cell index (FluidGrid::packed_index) of the cell containing point x, x/y wrapped
+// periodically; z must lie in [0, Lz] (z = Lz belongs to the top cell).
+std::size_t containing_cell(const FluidGrid& g, const Vec3& x);
+
+// The cells of one particle and the fraction of its volume in each (fractions sum to 1; at most
+// 29 distinct cells, typically 1-8).
+struct CellShare {
+  std::uint32_t cell;  // packed index
+  double fraction;     // of the particle's volume, a multiple of 1/29
+};
+
+// Appends the shares of a particle at x (radius R) to out (duplicates merged). The centre is
+// clamped into [0, Lz] for locating its cell (a centre beyond a wall is an error elsewhere).
+void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out);
+
+// Shares of every particle in compressed rows: the shares of particle r are
+// share[offset[r] .. offset[r+1]).
+struct ParticleCellShares {
+  std::vector<std::size_t> offset;
+  std::vector<CellShare> share;
+
+  std::span<const CellShare> of(std::size_t r) const {
+    return {share.data() + offset[r], offset[r + 1] - offset[r]};
+  }
+  std::size_t particles() const { return offset.empty() ? 0 : offset.size() - 1; }
+};
+
+// Builds the shares of all particles (positions x, y, z; radii).
+void compute_shares(const FluidGrid& g, std::span<const double> x, std::span<const double> y,
+                    std::span<const double> z, std::span<const double> radius, ParticleCellShares& out);
+
+// Solid volume per owned cell (packed order), from the shares and the particle volumes.
+void solid_volume_per_cell(const ParticleCellShares& shares, std::span<const double> radius,
+                           std::vector<double>& solid_volume);
+
+// Convenience: solid volume fraction phi per cell (solid volume / cell volume), no clamping.
+std::vector<double> solid_fraction_divided(const FluidGrid& g, std::span<const double> x, std::span<const double> y,
+                                           std::span<const double> z, std::span<const double> radius);
+
+}  // namespace slurry
