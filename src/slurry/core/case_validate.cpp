@@ -21,9 +21,10 @@ bool finite_positive(double v) { return std::isfinite(v) && v > 0; }
 }  // namespace
 
 Case default_case() {
-  // Small enough to finish in about a minute on 2 cores: Table I particles and fluid in a box
-  // of 60 x 60 x 150 um (about 20 mean radii tall) at phi = 0.45, sheared ten times faster than
-  // Table I so that it reaches a steady state in that minute (rho gamma-dot a^2/eta = 0.09).
+  // Small enough to finish in about a minute on 2 cores: Table I particles and fluid (with
+  // lubrication) in a box of 60 x 60 x 150 um (about 25 mean radii tall) at phi = 0.45, sheared
+  // six times faster than Table I so that it reaches a steady state in that minute
+  // (rho gamma-dot a^2/eta = 0.1, still small).
   Case c;
   c.run.name = "demo";
   c.run.strain = 6.0;
@@ -33,6 +34,7 @@ Case default_case() {
   c.domain.cells = {1, 1, 10};
   c.domain.shear_rate = 3000.0;
   c.particles.volume_fraction = 0.45;
+  c.lubrication.enabled = true;
   c.output.every = 0.02;
   return c;
 }

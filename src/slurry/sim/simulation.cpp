@@ -83,6 +83,11 @@ Packing Simulation::make_packing(const Case& c) {
 }
 
 Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
+  if (c.fluid.model == "resolved")
+    throw InputError("fluid.model", "\"resolved\"",
+                     "the two-way coupled fluid is not wired into the step loop in this version (the solver is "
+                     "validated on its own: slurry validate couette poiseuille porous_medium); use \"prescribed\" "
+                     "or \"none\"");
   model_ = make_interaction_model(c);
   shear_rate_ = c.nominal_shear_rate();
   wall_velocity_ = c.top_wall_velocity();
