@@ -17,6 +17,8 @@ TEST(DemValidation, AllCasesPass) {
       EXPECT_TRUE(r.passed) << r.name << ": " << r.metric << " = " << r.value << ", expected " << r.expected
                             << " +- " << r.tolerance << " " << r.detail;
     }
-    EXPECT_TRUE(std::filesystem::exists(dir / "result.json")) << c.name;
+    bool wrote = false;
+    for (const auto& f : std::filesystem::recursive_directory_iterator(dir)) wrote |= f.path().filename() == "result.json";
+    EXPECT_TRUE(wrote) << c.name << " wrote no result.json";
   }
 }
