@@ -41,6 +41,11 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
     double* tz = buf.of(t, 5);
     std::fill(fx, fx + 6 * n, 0.0);  // the six component arrays of a thread are contiguous
     PairTally local;
+    if constexpr (kTally) {
+      if (tally->bins > 0) local.resize_bins(tally->bins, tally->bin_height);
+    }
+    const int nbins = kTally ? local.bins : 0;
+    const double Lz = box.L.z;
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 xr = p.position(i), vr = p.velocity(i), wr = p.angular_velocity(i);
@@ -68,6 +73,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         const Vec3 v_rel = vr - vs;
         const Vec3 ws = p.angular_velocity(j);
         Vec3 f, torque_r, torque_s;
+        [[maybe_unused]] Vec3 contact_f, repulsion_f, lubrication_f;
         if (h < c.contact_gap) {
           Vec3 shear{list.shear_x[q], list.shear_y[q], list.shear_z[q]};
           const ContactForce cf = contact_force(c, k, h, ar, as, v_rel, wr, ws, shear, dt);
@@ -78,6 +84,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           torque_r += cf.torque_r;
           torque_s += cf.torque_s;
           if constexpr (kTally) {
+            contact_f = cf.force_r;
             add_virial(local.virial[kContact], d, cf.force_r);
             ++local.contacts;
             local.max_overlap = std::max(local.max_overlap, (c.contact_gap - h) / std::min(ar, as));
@@ -88,7 +95,10 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         if (c.repulsion && h < c.rep.h_cut) {
           const Vec3 fi = -repulsive_force(c.rep, h) * k;  // Eq. (35): pushes r away from s
           f += fi;
-          if constexpr (kTally) add_virial(local.virial[kRepulsion], d, fi);
+          if constexpr (kTally) {
+            repulsion_f = fi;
+            add_virial(local.virial[kRepulsion], d, fi);
+          }
         }
         if (c.lubrication && h < c.lub_h_max) {
           // Eqs. (15)-(16). With frame = "flow", relative to the undisturbed simple shear: minus
@@ -99,7 +109,22 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           f += lf.force_r;
           torque_r += lf.torque_r;
           torque_s += lf.torque_s;
-          if constexpr (kTally) add_virial(local.virial[kLubrication], d, lf.force_r);
+          if constexpr (kTally) {
+            lubrication_f = lf.force_r;
+            add_virial(local.virial[kLubrication], d, lf.force_r);
+          }
+        }
+        if constexpr (kTally) {
+          if (nbins > 0) {
+            // Pair midpoint's z-bin (wrapped for Lees-Edwards images).
+            double zm = xr.z + 0.5 * d.z;
+            zm -= Lz * std::floor(zm / Lz);
+            const int b = std::min(nbins - 1, static_cast<int>(zm / local.bin_height));
+            double* row = &local.bin_shear[static_cast<std::size_t>(b) * kPairContributions];
+            row[kContact] += d.z * (contact_f.x);
+            row[kRepulsion] += d.z * (repulsion_f.x);
+            row[kLubrication] += d.z * (lubrication_f.x);
+          }
         }
         fr_sum += f;
         tr_sum += torque_r;

@@ -21,16 +21,22 @@ std::string timeseries_row(const StressSample& s, const ViscositySample& v) {
                      s.wall_bottom_shear, s.contacts_per_particle, s.wall_contacts, s.kinetic_energy, s.max_overlap);
 }
 
-std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz) {
-  std::string out = "z,u_x_fluid,u_x_solid,shear_rate_solid,phi\n";
+std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz,
+                         double fluid_shear_stress, double eta_gamma_dot) {
+  std::string out =
+      "z,u_x_fluid,u_x_solid,shear_rate_solid,phi,sigma_xz_contact,sigma_xz_repulsion,sigma_xz_lubrication,"
+      "sigma_xz_fluid,eta_r_local\n";
   const int nb = solid.bins();
   const double dz = Lz / nb;
   for (int b = 0; b < nb; ++b) {
     // central differences inside, one-sided at the ends
     const int lo = std::max(0, b - 1), hi = std::min(nb - 1, b + 1);
     const double gd = hi > lo ? (solid.velocity_x(hi) - solid.velocity_x(lo)) / ((hi - lo) * dz) : 0.0;
-    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g}\n", solid.z_center(b), fluid_ux[b], solid.velocity_x(b), gd,
-                       solid.phi(b));
+    const double sc = solid.shear_stress(b, kContact), sr = solid.shear_stress(b, kRepulsion),
+                 sl = solid.shear_stress(b, kLubrication);
+    out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", solid.z_center(b),
+                       fluid_ux[b], solid.velocity_x(b), gd, solid.phi(b), sc, sr, sl, fluid_shear_stress,
+                       (sc + sr + sl + fluid_shear_stress) / eta_gamma_dot);
   }
   return out;
 }

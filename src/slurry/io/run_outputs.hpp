@@ -21,6 +21,9 @@ std::string timeseries_header();
 std::string timeseries_row(const StressSample& s, const ViscositySample& v);
 
 // profiles.csv: z, fluid and solid x-velocity, solid shear rate, phi, per z-bin (time-averaged).
-std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz);
+// With the per-bin pair shear stresses and the fluid's (uniform) eta_BG gamma-dot, the local
+// relative viscosity over eta_e and the nominal shear rate.
+std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz,
+                         double fluid_shear_stress, double eta_gamma_dot);
 
 }  // namespace slurry

@@ -37,3 +37,19 @@ double SolidProfile::phi(int b) const {
 double SolidProfile::velocity_x(int b) const { return vol_[b] > 0 ? mom_[b] / vol_[b] : 0.0; }
 
 }  // namespace slurry
+
+namespace slurry {
+
+void SolidProfile::add_stress(const std::vector<double>& bin_shear) {
+  if (stress_.size() != bin_shear.size()) stress_.assign(bin_shear.size(), 0.0);
+  for (std::size_t k = 0; k < bin_shear.size(); ++k) stress_[k] += bin_shear[k];
+  ++stress_samples_;
+}
+
+double SolidProfile::shear_stress(int b, int contribution) const {
+  const std::size_t k = static_cast<std::size_t>(b) * 3 + static_cast<std::size_t>(contribution);
+  if (stress_samples_ == 0 || k >= stress_.size()) return 0.0;
+  return stress_[k] / static_cast<double>(stress_samples_);
+}
+
+}  // namespace slurry

@@ -16,7 +16,15 @@ class SolidProfile {
   SolidProfile(int bins, double Lz, double area) : bins_(bins), Lz_(Lz), area_(area), vol_(bins, 0.0), mom_(bins, 0.0) {}
 
   void add_sample(const ParticleSet& p);
-  void clear() { std::fill(vol_.begin(), vol_.end(), 0.0); std::fill(mom_.begin(), mom_.end(), 0.0); samples_ = 0; }
+  // Pair shear stress per bin and contribution (Pa), as StressSample::bin_shear.
+  void add_stress(const std::vector<double>& bin_shear);
+  double shear_stress(int b, int contribution) const;  // time average
+  void clear() {
+    std::fill(vol_.begin(), vol_.end(), 0.0);
+    std::fill(mom_.begin(), mom_.end(), 0.0);
+    stress_.clear();
+    samples_ = stress_samples_ = 0;
+  }
 
   int bins() const { return bins_; }
   long samples() const { return samples_; }
@@ -27,8 +35,8 @@ class SolidProfile {
  private:
   int bins_ = 0;
   double Lz_ = 1, area_ = 1;
-  std::vector<double> vol_, mom_;
-  long samples_ = 0;
+  std::vector<double> vol_, mom_, stress_;
+  long samples_ = 0, stress_samples_ = 0;
 };
 
 }  // namespace slurry

@@ -3,6 +3,7 @@
 // f_rs the force on r from s (tension positive: a repulsive pair gives a positive pressure);
 // for equal spheres this is Eqs. (17), (44), (45). Divided by V when reported.
 #include <array>
+#include <vector>
 
 namespace slurry {
 
@@ -22,11 +23,23 @@ struct PairTally {
   std::array<Tensor3, kPairContributions> virial{};  // not yet divided by V
   long contacts = 0;                                 // pairs with h < delta_rs
   double max_overlap = 0;                            // relative to the smaller radius
+  // Optional z-profile of the shear virial d_z f_x by contribution, each pair counted in the
+  // z-bin of its midpoint: bin_shear[b * kPairContributions + c]. Sized by the caller (bins > 0).
+  int bins = 0;
+  double bin_height = 1;
+  std::vector<double> bin_shear;
+
+  void resize_bins(int n, double height) {
+    bins = n;
+    bin_height = height;
+    bin_shear.assign(static_cast<std::size_t>(n) * kPairContributions, 0.0);
+  }
 
   PairTally& operator+=(const PairTally& o) {
     for (int c = 0; c < kPairContributions; ++c) virial[c] += o.virial[c];
     contacts += o.contacts;
     if (o.max_overlap > max_overlap) max_overlap = o.max_overlap;
+    for (std::size_t k = 0; k < o.bin_shear.size() && k < bin_shear.size(); ++k) bin_shear[k] += o.bin_shear[k];
     return *this;
   }
 };

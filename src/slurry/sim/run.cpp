@@ -62,7 +62,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   const double gd = sim.shear_rate(), dt = sim.time_step(), eta = c.fluid.viscosity;
   const long total_steps = static_cast<long>(std::ceil(c.run.strain / (gd * dt) - 1e-9));
   const long sample_every = std::max(1L, std::lround(c.output.every / (gd * dt)));
-  const int bins = c.output.profile_bins > 0 ? c.output.profile_bins : c.domain.cells[2];
+  const int bins = sim.profile_bins();
   SolidProfile profile(bins, c.domain.size.z, c.domain.size.x * c.domain.size.y);
 
   std::vector<double> w_total, w_fluid, w_contact, w_repulsion, w_lubrication, w_wall;
@@ -99,6 +99,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
         w_lubrication.push_back(v.lubrication);
         w_wall.push_back(v.wall);
         profile.add_sample(sim.particles());
+        profile.add_stress(smp.bin_shear);
       }
     } else {
       sim.step();
@@ -164,7 +165,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   std::vector<double> fluid_ux(bins);
   for (int b = 0; b < bins; ++b) fluid_ux[b] = sim.fluid_velocity_x(profile.z_center(b));
   write_file_atomically(opt.out / "timeseries.csv", timeseries);
-  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z));
+  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z,
+                                                           sim.bg_relative_viscosity() * eta * gd, eta * gd));
   write_file_atomically(opt.out / "summary.json", j.dump(2) + "\n");
   return r;
 }

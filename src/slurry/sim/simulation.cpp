@@ -93,6 +93,7 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
   wall_velocity_ = c.top_wall_velocity();
   dt_ = resolve_time_step(c);
   coupling_interval_ = std::max(1, static_cast<int>(std::lround(c.fluid.time_step / dt_)));
+  profile_bins_ = c.output.profile_bins > 0 ? c.output.profile_bins : c.domain.cells[2];
 
   box_.L = c.domain.size;
   box_.lees_edwards = c.lees_edwards();
@@ -217,6 +218,7 @@ void Simulation::step() { advance(nullptr, nullptr); }
 
 StressSample Simulation::step_sampled() {
   PairTally pt;
+  pt.resize_bins(profile_bins_, box_.L.z / profile_bins_);
   WallTally wt;
   advance(&pt, &wt);
   StressSample s;
@@ -226,6 +228,9 @@ StressSample Simulation::step_sampled() {
   for (int c = 0; c < kPairContributions; ++c)
     for (int k = 0; k < 9; ++k) s.sigma[c].v[k] = pt.virial[c].v[k] / V;
   s.fluid_shear_stress = bg_relative_viscosity() * case_.fluid.viscosity * shear_rate_;
+  const double v_bin = V / profile_bins_;
+  s.bin_shear.resize(pt.bin_shear.size());
+  for (std::size_t k = 0; k < pt.bin_shear.size(); ++k) s.bin_shear[k] = pt.bin_shear[k] / v_bin;
   const double area = box_.L.x * box_.L.y;
   s.wall_top_shear = wt.force_top.x / area;
   s.wall_bottom_shear = -wt.force_bottom.x / area;

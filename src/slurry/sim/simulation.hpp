@@ -29,6 +29,8 @@ struct StressSample {
   long wall_contacts = 0;
   double kinetic_energy = 0;                        // of the velocity fluctuations, J
   double max_overlap = 0;                           // relative to the smaller radius
+  // Pair shear stress sigma_zx per z-bin and contribution (Pa): bin_shear[b * 3 + c].
+  std::vector<double> bin_shear;
 
   double shear(Contribution c) const { return sigma[c](2, 0); }  // x-force across z-planes
 };
@@ -62,6 +64,7 @@ class Simulation {
   double fluid_velocity_x(double z) const { return flow_.velocity_x(z); }
   double bg_relative_viscosity() const;  // eta_BG / eta_e at the box's phi, Eq. (42)
   const StepTimers& timers() const { return timers_; }
+  int profile_bins() const { return profile_bins_; }
   void reset_timers() { timers_ = {}; }
   std::size_t pair_list_size() const { return list_.pairs(); }
 
@@ -92,6 +95,7 @@ class Simulation {
   std::int64_t steps_ = 0;
   int coupling_interval_ = 1;
   bool has_fluid_ = true;
+  int profile_bins_ = 1;
   StepTimers timers_;
 };
 
