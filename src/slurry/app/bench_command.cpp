@@ -99,6 +99,10 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
   r.packing_seconds = std::chrono::duration<double>(t1 - t0).count();
   r.rss_before = memory_now().rss;
   Simulation sim(sys.c, packing);
+  if (sys.affine_start) {
+    ParticleSet& p = sim.particles();
+    for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = sim.shear_rate() * p.z[i];
+  }
   r.build_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   r.n_particles = sim.particles().size();
   r.dt = sim.time_step();

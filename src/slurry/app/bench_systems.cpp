@@ -33,7 +33,7 @@ Case base_case(std::size_t n_particles) {
   c.particles.friction = 1.0;
   c.particles.time_step = 1e-8;
   c.particles.skin = kSkin;
-  c.fluid.time_step = 1e-8;  // no resolved fluid in any available system; keeps coupling at 1
+  c.fluid.time_step = 1e-7;  // Table I: drag coefficients refreshed every 10 DEM steps
   c.lubrication.enabled = false;
   c.repulsion.enabled = false;
   c.output.profiles = false;
@@ -93,16 +93,16 @@ std::vector<BenchSystem> standard_systems(std::size_t n) {
   std::vector<BenchSystem> v;
   // Schedules: 0.05 strain of pre-shear is 10,000 steps at dt = 1e-8 s, 500 1/s.
   v.push_back({"granular", "dry granular shear between walls (Hooke + history, mu = 1), no fluid", true, "",
-               granular_case(n), {10000, 20000}, {500, 1000}});
+               granular_case(n), {10000, 20000}, {500, 1000}, true});
   v.push_back({"suspension-le",
                "Lees-Edwards box: contact + friction + lubrication (gaps 0.01..0.25 of the radii sum), prescribed drag",
-               true, "", suspension_le_case(n), {10000, 5000}, {300, 500}});
+               true, "", suspension_le_case(n), {10000, 5000}, {200, 300}});
   for (double d : {0.05, 0.005})
     v.push_back({fmt::format("suspension-d{:g}", d),
                  fmt::format("paper's pair model between walls: contact, friction, lubrication, repulsion (Debye {:g} a, "
                              "gamma-dot/gamma-dot* = 1), prescribed flow",
                              d),
-                 true, "", suspension_case(d, n), {10000, 5000}, {300, 500}});
+                 true, "", suspension_case(d, n), {10000, 5000}, {200, 300}});
   BenchSystem cfd{"cfd-dem", "resolved CFD-DEM on a reduced Table I cell", false,
                   "the resolved fluid-particle coupling is not wired yet", base_case(n), {}, {}};
   v.push_back(cfd);
@@ -115,7 +115,6 @@ void write_lammps_data(const Case& c, const Packing& pk, const std::filesystem::
   const bool le = c.lees_edwards();
   const double shift = le ? 0.5 : 0.0;  // LE: box centred on 0 (streaming velocity gamma-dot z)
   const double gd = c.nominal_shear_rate();
-  const bool fluid = c.fluid.model != "none";
   const int ns = c.n_species();
 
   std::string d = fmt::format("LAMMPS data file written by slurry bench ({}, {} particles)\n\n", c.run.name,
@@ -138,8 +137,8 @@ void write_lammps_data(const Case& c, const Packing& pk, const std::filesystem::
   }
   d += "\nVelocities\n\n";
   for (std::size_t i = 0; i < pk.position.size(); ++i) {
-    // slurry starts the particles on the imposed flow (none without a fluid).
-    const double vx = fluid ? gd * (pk.position[i].z - (le ? 0.5 * Lz : 0.0)) : 0.0;
+    // slurry starts the particles on the imposed flow; the dry system on the affine profile.
+    const double vx = gd * (pk.position[i].z - (le ? 0.5 * Lz : 0.0));
     d += fmt::format("{} {:.17g} 0 0 0 0 0\n", i + 1, vx);
   }
   write_file_atomically(data_file, d);
@@ -157,6 +156,10 @@ void write_lammps_data(const Case& c, const Packing& pk, const std::filesystem::
   v += fmt::format("variable kn equal {:.17g}\n", k00.k_n);
   v += fmt::format("variable kt equal {:.17g}\n", k00.k_t);
   v += fmt::format("variable gamma_n equal {:.17g}\n", k00.gamma_n / k00.m_eff);
+  const PairConstants& w0 = m.wall[0];  // the 5 um sphere against a wall (R* = a, m* = m)
+  v += fmt::format("variable kn_wall equal {:.17g}\n", w0.k_n);
+  v += fmt::format("variable kt_wall equal {:.17g}\n", w0.k_t);
+  v += fmt::format("variable gamma_n_wall equal {:.17g}\n", w0.gamma_n / w0.m_eff);
   v += fmt::format("variable friction equal {:.17g}\n", c.particles.friction);
   v += fmt::format("variable youngs equal {:.17g}\nvariable poisson equal {:.17g}\n", c.particles.youngs_modulus,
                    c.particles.poisson_ratio);

@@ -29,6 +29,9 @@ struct BenchSystem {
   std::string unavailable_reason;  // printed as "not available yet: ..."
   Case c;
   Schedule full, quick;
+  // Start every particle on the affine shear profile u_x = gamma-dot z (dry granular: there is
+  // no fluid to set it, and a packing at rest between walls it does not touch would never move).
+  bool affine_start = false;
 };
 
 // Side of the cube that holds n bidisperse Table I particles (equal volumes) at phi = 0.55.
@@ -54,7 +57,8 @@ std::vector<BenchSystem> standard_systems(std::size_t n_particles = kReferencePa
 // templates in bench/compare/ read. Radii are the true radii plus the asperity half-width (so
 // that contact starts at the asperity gap, as in slurry), densities keep slurry's masses.
 // Lees-Edwards packings are shifted to a box centred on 0 (LAMMPS' streaming velocity is
-// gamma-dot z, slurry's gamma-dot (z - Lz/2)); velocities are those slurry starts with.
+// gamma-dot z, slurry's gamma-dot (z - Lz/2)); velocities are those slurry starts with (the
+// imposed flow, or the affine profile for the dry system).
 void write_lammps_data(const Case& c, const Packing& packing, const std::filesystem::path& data_file);
 
 }  // namespace slurry::bench
