@@ -71,21 +71,13 @@ void write_fluid_vtr(const std::filesystem::path& path, const FluidSolver& solve
 }
 
 std::filesystem::path VtkCollection::write_frame(const FluidSolver& solver, const std::string& stem) {
-  const std::string name = fmt::format("{}_{:06d}.vtr", stem, frames_.size());
-  const std::filesystem::path path = pvd_.parent_path() / name;
+  const std::string name = fmt::format("{}_{:06d}.vtr", stem, pvd_.frames());
+  const std::filesystem::path path = pvd_.directory() / name;
   write_fluid_vtr(path, solver);
-  frames_.emplace_back(solver.time(), name);
-  write_file_atomically(pvd_, pvd_text());
+  pvd_.add_frame(solver.time(), name);
   return path;
 }
 
-std::string VtkCollection::pvd_text() const {
-  std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n"
-                  "  <Collection>\n";
-  for (const auto& [t, file] : frames_)
-    s += fmt::format("    <DataSet timestep=\"{:.10g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, file);
-  s += "  </Collection>\n</VTKFile>\n";
-  return s;
-}
+std::string VtkCollection::pvd_text() const { return pvd_.text(); }
 
 }  // namespace slurry

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/io/pvd_collection.hpp"
 
 namespace slurry {
 
@@ -25,8 +26,7 @@ class VtkCollection {
   std::string pvd_text() const;
 
  private:
-  std::filesystem::path pvd_;
-  std::vector<std::pair<double, std::string>> frames_;  // time, file name relative to the .pvd
+  PvdCollection pvd_;
 };
 
 }  // namespace slurry

@@ -7,12 +7,15 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "slurry/analysis/scales.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/io/atomic_file.hpp"
+#include "slurry/io/pvd_collection.hpp"
 #include "slurry/io/run_outputs.hpp"
+#include "slurry/io/vtk_particles.hpp"
 #include "slurry/rheology/profiles.hpp"
 #include "slurry/rheology/time_average.hpp"
 #include "slurry/sim/simulation.hpp"
@@ -72,6 +75,21 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   const double norm = 1.0 / (eta * gd);
   const int threads = omp_get_max_threads();
 
+  // ParaView frames: particles every output.vtk_every strain (and at the start and the end).
+  std::optional<PvdCollection> vtk;
+  long vtk_every = 0;
+  auto write_vtk = [&] {
+    const std::string name = fmt::format("particles_{:06d}.vtu", vtk->frames());
+    write_particles_vtu(opt.out / "vtk" / name, sim.particles(), sim.box(), sim.time(), sim.contact_counts());
+    vtk->add_frame(sim.time(), name);
+  };
+  if (c.output.vtk) {
+    fs::create_directories(opt.out / "vtk");
+    vtk.emplace(opt.out / "vtk" / "particles.pvd");
+    vtk_every = std::max(1L, std::lround(c.output.vtk_every / (gd * dt)));
+    write_vtk();
+  }
+
   if (opt.progress)
     std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
                              sim.particles().size(), total_steps, dt, c.run.strain, threads);
@@ -104,6 +122,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     } else {
       sim.step();
     }
+    if (vtk && (s % vtk_every == 0 || (s == total_steps && total_steps - s % vtk_every > vtk_every / 2))) write_vtk();
     const auto now = Clock::now();
     if (opt.progress && std::chrono::duration<double>(now - last_report).count() > 2.0) {
       last_report = now;

@@ -216,6 +216,27 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
 
 void Simulation::step() { advance(nullptr, nullptr); }
 
+std::vector<int> Simulation::contact_counts() const {
+  std::vector<int> n(p_.size(), 0);
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    for (std::uint32_t q = list_.first[i]; q < list_.first[i + 1]; ++q) {
+      const std::uint32_t j = list_.partner[q];
+      int zs;
+      const double dist = norm(box_.minimum_image(p_.position(j) - p_.position(i), zs));
+      if (dist - p_.radius[i] - p_.radius[j] < model_.pair[p_.species[i]][p_.species[j]].contact_gap) {
+        ++n[i];
+        ++n[j];
+      }
+    }
+    if (!box_.lees_edwards) {
+      const double gap = model_.wall[p_.species[i]].contact_gap;
+      if (p_.z[i] - p_.radius[i] < gap) ++n[i];
+      if (box_.L.z - p_.z[i] - p_.radius[i] < gap) ++n[i];
+    }
+  }
+  return n;
+}
+
 StressSample Simulation::step_sampled() {
   PairTally pt;
   pt.resize_bins(profile_bins_, box_.L.z / profile_bins_);

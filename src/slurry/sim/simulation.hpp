@@ -65,6 +65,8 @@ class Simulation {
   double bg_relative_viscosity() const;  // eta_BG / eta_e at the box's phi, Eq. (42)
   const StepTimers& timers() const { return timers_; }
   int profile_bins() const { return profile_bins_; }
+  // Number of contacts (h < delta_rs, walls included) of each particle, for output.
+  std::vector<int> contact_counts() const;
   void reset_timers() { timers_ = {}; }
   std::size_t pair_list_size() const { return list_.pairs(); }
 
