@@ -20,6 +20,7 @@
 #include "slurry/particles/packing.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <cstdio>
@@ -159,10 +160,12 @@ Packing generate_packing_with(const PackingRequest& req, const GrowthSchedule& s
   OverlapRelaxer relaxer(box, std::move(x), a, skin);
   std::vector<double> radius_mc(n);
   double s = std::cbrt(std::min(sched.phi_start, phi) / phi);
+  const auto t0 = std::chrono::steady_clock::now();
   auto report = [&](const char* what, const RelaxResult& r) {
     if (sched.verbose)
-      std::fprintf(stderr, "packing %s: phi %.4f iterations %zu max overlap %.3g energy %.3g\n", what,
-                   phi * s * s * s, r.iterations, r.max_overlap, r.energy);
+      std::fprintf(stderr, "packing %s: phi %.4f iterations %zu max overlap %.3g energy %.3g (%.2f s)\n",
+                   what, phi * s * s * s, r.iterations, r.max_overlap, r.energy,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   };
   // Hard-sphere Monte Carlo at the current scale. Hard spheres need a configuration free of
   // overlaps: relax well below the bound, then shrink the radii a little, so that the relaxed

@@ -6,7 +6,6 @@
 
 namespace slurry::packing_detail {
 
-
 OverlapRelaxer::OverlapRelaxer(RelaxBox box, std::vector<Vec3> position,
                                std::vector<double> full_radius, double skin)
     : box_(box), n_(position.size()), x_(std::move(position)), v_(n_), f_(n_), x_ref_(n_),

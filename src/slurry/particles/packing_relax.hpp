@@ -26,7 +26,7 @@ struct GrowthSchedule {
   double phi_step = 0.01;          // increase per growth stage
   double stage_tolerance = 0.02;   // each stage relaxes until max overlap < this (unit: a_min)
   std::size_t stage_iterations = 200;   // ... or this many FIRE iterations
-  std::size_t final_iterations = 20000;  // cap at full size before a tap (below)
+  std::size_t final_iterations = 5000;  // cap at full size before a tap (below)
   std::size_t stall_window = 1000;  // full size: give up if the energy fell by less than
   double stall_drop = 0.02;         // this fraction over the last stall_window iterations
   // Jammed at full size: "tap" (as one compacts a granular packing): shrink by tap_depth in

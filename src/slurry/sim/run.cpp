@@ -122,7 +122,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     } else {
       sim.step();
     }
-    if (vtk && (s % vtk_every == 0 || (s == total_steps && total_steps - s % vtk_every > vtk_every / 2))) write_vtk();
+    // every vtk_every steps, and the last step unless a frame was written shortly before it
+    if (vtk && (s % vtk_every == 0 || (s == total_steps && s % vtk_every > vtk_every / 2))) write_vtk();
     const auto now = Clock::now();
     if (opt.progress && std::chrono::duration<double>(now - last_report).count() > 2.0) {
       last_report = now;
