@@ -38,7 +38,7 @@ std::set<std::pair<std::int64_t, std::int64_t>> listed(const ParticleSet& p, con
 TEST(NeighborList, CompleteAgainstBruteForce) {
   for (bool le : {false, true}) {
     Box box;
-    box.L = {60e-6, 50e-6, 70e-6};
+    box.set_size({60e-6, 50e-6, 70e-6});
     box.lees_edwards = le;
     box.le_offset = le ? 17e-6 : 0;
     ParticleSet p = random_particles(300, box, 7);
@@ -64,7 +64,7 @@ TEST(NeighborList, CompleteAgainstBruteForce) {
 
 TEST(NeighborList, HistoryFollowsThePairAcrossRebuilds) {
   Box box;
-  box.L = {60e-6, 60e-6, 60e-6};
+  box.set_size({60e-6, 60e-6, 60e-6});
   ParticleSet p = random_particles(200, box, 3);
   NeighborBuilder b;
   b.configure(box, 10.5e-6, 0.5e-6);
@@ -79,6 +79,7 @@ TEST(NeighborList, HistoryFollowsThePairAcrossRebuilds) {
       l.shear_x[k] = static_cast<double>(p.id[i]);
       l.shear_y[k] = static_cast<double>(p.id[l.partner[k]]);
       l.shear_z[k] = 1.0;
+      l.touching[k] = 1;
     }
   // Shuffle storage order (as a rebuild after motion would), then rebuild.
   for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = std::fmod(p.x[i] + 1e-9 * static_cast<double>(i % 7), box.L.x);

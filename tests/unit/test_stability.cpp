@@ -29,7 +29,7 @@ double growth(double dt_factor, bool free_pair) {
   p.resize(free_pair ? 2 : 1);
   for (std::size_t i = 0; i < p.size(); ++i) p.inv_mass[i] = 1.0 / m;
   Box box;
-  box.L = {1, 1, 1};
+  box.set_size({1, 1, 1});
   const double x0 = 1e-9;  // initial relative overlap
   p.x[0] = 0.5 + x0 / (free_pair ? 2 : 1);
   if (free_pair) p.x[1] = 0.5 - x0 / 2;

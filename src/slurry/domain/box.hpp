@@ -9,9 +9,15 @@ namespace slurry {
 
 struct Box {
   Vec3 L;                      // Lx, Ly, Lz
+  Vec3 inv_L{1, 1, 1};         // 1/Lx, 1/Ly, 1/Lz (kept by set_size: the pair loop multiplies)
   bool lees_edwards = false;   // periodic in z with sheared images
   double le_offset = 0;        // x-displacement of the image above (+Lz), in [0, Lx)
   double le_velocity = 0;      // x-velocity of the image above, gamma-dot Lz
+
+  void set_size(const Vec3& size) {
+    L = size;
+    inv_L = {1.0 / size.x, 1.0 / size.y, 1.0 / size.z};
+  }
 
   // Minimum-image separation d = x_s - x_r; `zshift` gets -1, 0 or +1: the z-image of s used
   // (its velocity then differs by zshift * le_velocity in x).
@@ -21,8 +27,8 @@ struct Box {
       if (d.z > 0.5 * L.z) { d.z -= L.z; d.x -= le_offset; zshift = -1; }
       else if (d.z < -0.5 * L.z) { d.z += L.z; d.x += le_offset; zshift = 1; }
     }
-    d.x -= L.x * std::nearbyint(d.x / L.x);
-    d.y -= L.y * std::nearbyint(d.y / L.y);
+    d.x -= L.x * std::nearbyint(d.x * inv_L.x);
+    d.y -= L.y * std::nearbyint(d.y * inv_L.y);
     return d;
   }
 

@@ -62,7 +62,10 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         const double as = p.radius[j];
         const double reach_dist = ar + as + c.reach;
         if (dist2 >= reach_dist * reach_dist) {
-          list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
+          if (list.touching[q]) {  // separated since the last step: the history resets
+            list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
+            list.touching[q] = 0;
+          }
           continue;
         }
         const double dist = std::sqrt(dist2);
@@ -80,6 +83,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           list.shear_x[q] = shear.x;
           list.shear_y[q] = shear.y;
           list.shear_z[q] = shear.z;
+          list.touching[q] = 1;
           f += cf.force_r;
           torque_r += cf.torque_r;
           torque_s += cf.torque_s;
@@ -90,7 +94,10 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
             local.max_overlap = std::max(local.max_overlap, (c.contact_gap - h) / std::min(ar, as));
           }
         } else {
-          list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;  // history resets on separation
+          if (list.touching[q]) {  // history resets on separation
+            list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
+            list.touching[q] = 0;
+          }
         }
         if (c.repulsion && h < c.rep.h_cut) {
           const Vec3 fi = -repulsive_force(c.rep, h) * k;  // Eq. (35): pushes r away from s

@@ -114,7 +114,7 @@ void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
   kept_.clear();
   for (std::size_t i = 0; i + 1 < list.first.size() && i < n; ++i)
     for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k)
-      if (list.shear_x[k] != 0 || list.shear_y[k] != 0 || list.shear_z[k] != 0)
+      if (list.touching[k])
         kept_.push_back({pair_key(p.id[i], p.id[list.partner[k]]), list.shear_x[k], list.shear_y[k], list.shear_z[k]});
   std::sort(kept_.begin(), kept_.end(), [](const Kept& a, const Kept& b) { return a.key < b.key; });
 
@@ -155,6 +155,7 @@ void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
   list.shear_x.assign(np, 0.0);
   list.shear_y.assign(np, 0.0);
   list.shear_z.assign(np, 0.0);
+  list.touching.assign(np, 0);
   if (!kept_.empty()) {
     for (std::size_t i = 0; i < n; ++i)
       for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k) {
@@ -164,6 +165,7 @@ void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
           list.shear_x[k] = it->sx;
           list.shear_y[k] = it->sy;
           list.shear_z[k] = it->sz;
+          list.touching[k] = 1;
         }
       }
   }

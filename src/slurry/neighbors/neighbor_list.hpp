@@ -17,6 +17,7 @@ struct NeighborList {
   // Tangential spring (incremental history, Eq. 28) of each listed pair, for the listed
   // orientation (the first particle relative to its partner). Zero when not in contact.
   std::vector<double> shear_x, shear_y, shear_z;
+  std::vector<std::uint8_t> touching;  // 1 while the pair is in contact (its spring is live)
   std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
   double le_offset0 = 0;            // Lees-Edwards offset at the last build
   double skin = 0;

@@ -95,7 +95,7 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
   coupling_interval_ = std::max(1, static_cast<int>(std::lround(c.fluid.time_step / dt_)));
   profile_bins_ = c.output.profile_bins > 0 ? c.output.profile_bins : c.domain.cells[2];
 
-  box_.L = c.domain.size;
+  box_.set_size(c.domain.size);
   box_.lees_edwards = c.lees_edwards();
   box_.le_velocity = box_.lees_edwards ? shear_rate_ * box_.L.z : 0.0;
 
