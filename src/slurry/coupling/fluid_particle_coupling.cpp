@@ -117,25 +117,27 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     eps_[c] = std::max(eps, params_.min_void_fraction);
   }
 
-  // 3. Solid velocity per cell, Eq. (21), weighted by the particle volume in the cell.
+  // 3. Solid velocity per cell, Eq. (21), weighted by the particle volume in the cell. A cell
+  //    without solid gets the fluid's own velocity: <u>_p is undefined there, and the solver
+  //    averages u_p to the faces (for the drag and the mixture velocity u_v of Eq. 38 on the
+  //    faces next to a solid-holding cell), where 0 would pull u_v and the drag towards rest.
   std::fill(u_p_.begin(), u_p_.end(), Vec3{});
   for (std::size_t r = 0; r < n; ++r) {
     const double vp = sphere_volume(p.radius[r]);
     const Vec3 u = p.velocity(r);
     for (const CellShare& s : shares_.of(r)) u_p_[s.cell] += (s.fraction * vp) * u;
   }
-  for (std::size_t c = 0; c < nc; ++c) u_p_[c] = solid_volume_[c] > 0 ? u_p_[c] / solid_volume_[c] : Vec3{};
+  std::vector<Vec3> u_cell(nc);
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) u_cell[g.packed_index(i, j, k)] = fluid.cell_velocity(i, j, k);
+  for (std::size_t c = 0; c < nc; ++c) u_p_[c] = solid_volume_[c] > 0 ? u_p_[c] / solid_volume_[c] : u_cell[c];
 
   // 4. Drag coefficients, Eqs. (20)-(23), with the cell's eps and slip |<u>_e - <u>_p|
   //    (<u>_e at the cell centre), per particle radius:
   //    beta_r = sum_c w_rc beta_c(a_r),   n beta_c V_c = sum_r w_rc beta_c(a_r).
   std::vector<double> slip(nc);
-  for (int k = 0; k < g.nz(); ++k)
-    for (int j = 0; j < g.ny(); ++j)
-      for (int i = 0; i < g.nx(); ++i) {
-        const std::size_t c = g.packed_index(i, j, k);
-        slip[c] = norm(fluid.cell_velocity(i, j, k) - u_p_[c]);
-      }
+  for (std::size_t c = 0; c < nc; ++c) slip[c] = norm(u_cell[c] - u_p_[c]);
   beta_.assign(n, 0.0);
   std::fill(n_beta_.begin(), n_beta_.end(), 0.0);
   for (std::size_t r = 0; r < n; ++r) {
@@ -162,43 +164,57 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
 
   // 5. The implicit drag n beta (u_e - u_p) as the solver will evaluate it on its faces (arithmetic
   //    means of the two cells, u_e on the face), at the current fluid velocity, brought back to
-  //    the cells as the mean of each cell's two faces (z: the wall faces carry no unknown, 0).
-  //    The body force f_b = E - D/V makes the fluid receive exactly -D at the hand-over state:
-  //    fluid drag = f_b - n beta (u_e - u_p) = -D/V; the implicit part only relaxes the change
-  //    of u_e over the step (-n beta (u^{n+1} - u^n), zero at steady state).
+  //    the cells as the mean of each cell's two faces. The body force f_b = E - D/V then makes
+  //    the fluid receive -D at the hand-over state: f_b - n beta (u_e - u_p) = -D/V, the
+  //    implicit part only relaxing the change of u_e over the step (-n beta (u^{n+1} - u^n),
+  //    zero at steady state). The solver averages f_b to the faces; in x, y the face sums equal
+  //    the cell sums, so the fluid receives exactly -sum D. In z the wall faces carry no
+  //    unknown: a wall cell's E takes the value of its interior face for its wall face (a
+  //    uniform field then cancels face by face), and half of a wall cell's z-force D goes
+  //    straight to the wall (exchange_.to_walls), as any force in the half-cell below the
+  //    first interior z-face does in this discretisation.
   const FluidFields& f = fluid.fields();
   std::vector<Vec3> implicit(nc, Vec3{});
   auto wrap = [](int i, int n_) { return i < 0 ? i + n_ : (i >= n_ ? i - n_ : i); };
-  for (int d = 0; d < 3; ++d)
+  auto component = [](Vec3& v, int d) -> double& { return d == 0 ? v.x : (d == 1 ? v.y : v.z); };
+  std::vector<double> e_face(nc);  // the face on the low side of each cell, along d
+  for (int d = 0; d < 3; ++d) {
     for (int k = 0; k < g.nz(); ++k)
       for (int j = 0; j < g.ny(); ++j)
         for (int i = 0; i < g.nx(); ++i) {
-          int cell[3] = {i, j, k};
-          // The face on the low side of (i, j, k) along d, between cells lo and (i, j, k).
-          double e_face = 0.0;
-          const bool wall = d == 2 && k == 0;
-          if (!wall) {
-            int lo[3] = {i, j, k};
-            lo[d] -= 1;
-            if (d < 2) lo[d] = wrap(lo[d], g.n(d));
-            const std::size_t c = g.packed_index(i, j, k), cl = g.packed_index(lo[0], lo[1], lo[2]);
-            const double nb = 0.5 * (n_beta_[c] + n_beta_[cl]);
-            const double up = 0.5 * (u_p_[c][d] + u_p_[cl][d]);
-            e_face = nb * (f.velocity[d][g.index(i, j, k)] - up);
-          }
-          // Half of this face goes to each of its two cells.
-          const std::size_t c = g.packed_index(cell[0], cell[1], cell[2]);
-          double* ec = d == 0 ? &implicit[c].x : (d == 1 ? &implicit[c].y : &implicit[c].z);
-          *ec += 0.5 * e_face;
-          if (!wall) {
-            int lo[3] = {i, j, k};
-            lo[d] -= 1;
-            if (d < 2) lo[d] = wrap(lo[d], g.n(d));
-            const std::size_t cl = g.packed_index(lo[0], lo[1], lo[2]);
-            double* el = d == 0 ? &implicit[cl].x : (d == 1 ? &implicit[cl].y : &implicit[cl].z);
-            *el += 0.5 * e_face;
-          }
+          const std::size_t c = g.packed_index(i, j, k);
+          if (d == 2 && k == 0) continue;  // bottom wall face: filled below
+          int lo[3] = {i, j, k};
+          lo[d] -= 1;
+          if (d < 2) lo[d] = wrap(lo[d], g.n(d));
+          const std::size_t cl = g.packed_index(lo[0], lo[1], lo[2]);
+          const double nb = 0.5 * (n_beta_[c] + n_beta_[cl]);
+          const double up = 0.5 * (component(u_p_[c], d) + component(u_p_[cl], d));
+          e_face[c] = nb * (f.velocity[d][g.index(i, j, k)] - up);
         }
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) {
+          const std::size_t c = g.packed_index(i, j, k);
+          double lo_face, hi_face;
+          if (d == 2) {
+            const int nz = g.nz();
+            lo_face = k == 0 ? e_face[g.packed_index(i, j, 1)] : e_face[c];
+            hi_face = k == nz - 1 ? e_face[c] : e_face[g.packed_index(i, j, k + 1)];
+          } else {
+            int hi[3] = {i, j, k};
+            hi[d] = wrap(hi[d] + 1, g.n(d));
+            lo_face = e_face[c];
+            hi_face = e_face[g.packed_index(hi[0], hi[1], hi[2])];
+          }
+          component(implicit[c], d) = 0.5 * (lo_face + hi_face);
+        }
+  }
+  double to_walls = 0.0;
+  for (int j = 0; j < g.ny(); ++j)
+    for (int i = 0; i < g.nx(); ++i)
+      to_walls += 0.5 * (drag_sum_cell_[g.packed_index(i, j, 0)].z + drag_sum_cell_[g.packed_index(i, j, g.nz() - 1)].z);
+  exchange_.to_walls_z = to_walls;
   Vec3 fluid_total{};
   for (std::size_t c = 0; c < nc; ++c) {
     body_force_[c] = implicit[c] - drag_sum_cell_[c] / vc;

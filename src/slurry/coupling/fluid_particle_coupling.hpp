@@ -52,6 +52,10 @@ struct CouplingExchange {
   Vec3 fluid_drag;     // what the fluid receives: sum over cells of V_c (f_b - n beta (u_e - u_p))
                        // at the fluid state of the hand-over, the implicit part evaluated on the
                        // faces exactly as the solver does
+  // Of particle_drag.z, the part the solver passes straight to the walls: half of the z-drag of
+  // the particles' shares in the wall cells (the half-cells below/above the first interior z-face
+  // hold no z-momentum unknown). x and y are received in full.
+  double to_walls_z = 0;
   std::size_t steps = 0;  // DEM steps in the interval (0: instantaneous drag at the coupling)
 };
 

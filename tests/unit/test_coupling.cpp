@@ -1,0 +1,520 @@
+// Unit tests of the fluid-particle coupling (src/slurry/coupling): void fraction by the divided
+// approach, the momentum exchange, buoyancy, fluid rotation. Milliseconds each.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+#include <vector>
+
+#include "slurry/coupling/drag.hpp"
+#include "slurry/coupling/fluid_particle_coupling.hpp"
+#include "slurry/coupling/fluid_stress_sampling.hpp"
+#include "slurry/coupling/void_fraction.hpp"
+#include "slurry/fluid/fluid_solver.hpp"
+
+namespace slurry {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+double sphere_volume(double a) { return 4.0 / 3.0 * kPi * a * a * a; }
+
+ParticleSet make_particles(const std::vector<Vec3>& x, const std::vector<double>& a, double density = 1e3) {
+  ParticleSet p;
+  p.resize(x.size());
+  for (std::size_t r = 0; r < x.size(); ++r) {
+    p.set_position(r, x[r]);
+    p.radius[r] = a[r];
+    p.inv_mass[r] = 1.0 / (density * sphere_volume(a[r]));
+    p.inv_inertia[r] = 1.0 / (0.4 * density * sphere_volume(a[r]) * a[r] * a[r]);
+    p.id[r] = static_cast<std::int64_t>(r);
+  }
+  return p;
+}
+
+std::vector<double> phi_of(const FluidGrid& g, const ParticleSet& p) {
+  return solid_fraction_divided(g, p.x, p.y, p.z, p.radius);
+}
+
+// --- exact sphere-box intersection volume (reference for the divided approach) ------------
+// Gauss-Legendre on sub-intervals split at every kink of the integrand, nested z -> x.
+const std::array<double, 10> kGx = {-0.9739065285171717, -0.8650633666889845, -0.6794095682990244,
+                                    -0.4333953941292472, -0.1488743389816312, 0.1488743389816312,
+                                    0.4333953941292472,  0.6794095682990244,  0.8650633666889845,
+                                    0.9739065285171717};
+const std::array<double, 10> kGw = {0.0666713443086881, 0.1494513491505806, 0.2190863625159820,
+                                    0.2692667193099963, 0.2955242247147529, 0.2955242247147529,
+                                    0.2692667193099963, 0.2190863625159820, 0.1494513491505806,
+                                    0.0666713443086881};
+
+template <class F>
+double integrate(F&& f, double lo, double hi, std::vector<double> cuts) {
+  if (hi <= lo) return 0.0;
+  cuts.push_back(lo);
+  cuts.push_back(hi);
+  std::sort(cuts.begin(), cuts.end());
+  double s = 0.0;
+  for (std::size_t m = 0; m + 1 < cuts.size(); ++m) {
+    const double a = std::max(cuts[m], lo), b = std::min(cuts[m + 1], hi);
+    if (b <= a) continue;
+    // Sub-divide each smooth piece further (square-root end points converge slowly).
+    const int pieces = 8;
+    for (int q = 0; q < pieces; ++q) {
+      const double a2 = a + (b - a) * q / pieces, b2 = a + (b - a) * (q + 1) / pieces;
+      const double c = 0.5 * (a2 + b2), h = 0.5 * (b2 - a2);
+      for (int n = 0; n < 10; ++n) s += kGw[n] * h * f(c + h * kGx[n]);
+    }
+  }
+  return s;
+}
+
+// Volume of the sphere |x| <= R intersected with the box [lo, hi]: for each z the area of the
+// disc (radius rho) inside the rectangle is integrated over x analytically (between its kinks the
+// chord length is a constant plus 0, 1 or 2 times s(x) = sqrt(rho^2 - x^2), whose primitive is
+// (x s + rho^2 asin(x/rho))/2); the area is then integrated over z by Gauss-Legendre between the
+// heights where the circle meets a rectangle edge or corner.
+double disc_rectangle_area(double rho, double x0, double x1, double y0, double y1) {
+  const double r2 = rho * rho;
+  auto S = [&](double x) {  // primitive of s(x)
+    const double xc = std::clamp(x / rho, -1.0, 1.0);
+    return 0.5 * (rho * xc * rho * std::sqrt(std::max(0.0, 1 - xc * xc)) + r2 * std::asin(xc));
+  };
+  std::vector<double> cuts = {std::max(x0, -rho), std::min(x1, rho)};
+  if (cuts[1] <= cuts[0]) return 0.0;
+  for (const double y : {y0, y1})
+    if (r2 > y * y)
+      for (const double x : {std::sqrt(r2 - y * y), -std::sqrt(r2 - y * y)})
+        if (x > cuts[0] && x < cuts[1]) cuts.push_back(x);
+  std::sort(cuts.begin(), cuts.end());
+  double area = 0.0;
+  for (std::size_t m = 0; m + 1 < cuts.size(); ++m) {
+    const double a = cuts[m], b = cuts[m + 1];
+    const double xm = 0.5 * (a + b), sm = std::sqrt(std::max(0.0, r2 - xm * xm));
+    const double top = std::min(y1, sm), bottom = std::max(y0, -sm);
+    if (top <= bottom) continue;
+    // chord = top - bottom, each of which is a constant or +-s(x) on this piece.
+    const double ns = (top == sm ? 1.0 : 0.0) + (bottom == -sm ? 1.0 : 0.0);
+    const double c = (top == sm ? 0.0 : top) - (bottom == -sm ? 0.0 : bottom);
+    area += c * (b - a) + ns * (S(b) - S(a));
+  }
+  return area;
+}
+
+double sphere_box_volume(double R, Vec3 lo, Vec3 hi) {
+  auto area = [&](double z) {
+    const double rho2 = R * R - z * z;
+    return rho2 > 0 ? disc_rectangle_area(std::sqrt(rho2), lo.x, hi.x, lo.y, hi.y) : 0.0;
+  };
+  std::vector<double> cuts = {-R, R};
+  for (const double x : {lo.x, hi.x, 0.0})
+    for (const double y : {lo.y, hi.y, 0.0}) {
+      const double c = x * x + y * y;
+      if (c < R * R) {
+        cuts.push_back(std::sqrt(R * R - c));
+        cuts.push_back(-std::sqrt(R * R - c));
+      }
+    }
+  return integrate(area, std::max(lo.z, -R), std::min(hi.z, R), cuts);
+}
+
+TEST(CouplingReference, SphereBoxVolumeIsExactForKnownCases) {
+  const double R = 1.0;
+  EXPECT_NEAR(sphere_box_volume(R, {-2, -2, -2}, {2, 2, 2}), 4.0 / 3.0 * kPi, 1e-9);
+  EXPECT_NEAR(sphere_box_volume(R, {0, -2, -2}, {2, 2, 2}), 2.0 / 3.0 * kPi, 1e-9);
+  EXPECT_NEAR(sphere_box_volume(R, {0, 0, 0}, {2, 2, 2}), 1.0 / 6.0 * kPi, 1e-9);
+  // Spherical cap of height h = 0.5: pi h^2 (3R - h) / 3.
+  EXPECT_NEAR(sphere_box_volume(R, {-2, -2, 0.5}, {2, 2, 2}), kPi * 0.25 * 2.5 / 3.0, 1e-9);
+}
+
+// --- divided approach ---------------------------------------------------------------------
+
+TEST(DividedVoidFraction, PointsHaveTheDocumentedRadiiAndWeights) {
+  const auto pts = divided_points(2.0);
+  EXPECT_EQ(norm(pts[0]), 0.0);
+  int inner = 0, outer = 0;
+  Vec3 sum{};
+  for (int m = 1; m < kDividedPoints; ++m) {
+    const double r = norm(pts[m]);
+    if (std::abs(r - 2.0 * kDividedInnerRadius) < 1e-12) ++inner;
+    if (std::abs(r - 2.0 * kDividedOuterRadius) < 1e-12) ++outer;
+    sum += pts[m];
+  }
+  EXPECT_EQ(inner, 14);
+  EXPECT_EQ(outer, 14);
+  EXPECT_LT(norm(sum), 1e-15);  // symmetric: the centre of volume stays at the centre
+}
+
+TEST(DividedVoidFraction, TotalSolidVolumeIsConserved) {
+  // Particles everywhere: near the periodic faces, across them, touching and beyond the walls.
+  const FluidGrid g({100e-6, 80e-6, 60e-6}, {5, 4, 3});
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(-10e-6, 110e-6), uy(-5e-6, 85e-6), uz(0.0, 60e-6), ua(3e-6, 9e-6);
+  std::vector<Vec3> x;
+  std::vector<double> a;
+  for (int r = 0; r < 500; ++r) {
+    x.push_back({ux(rng), uy(rng), uz(rng)});
+    a.push_back(ua(rng));
+  }
+  const ParticleSet p = make_particles(x, a);
+  const std::vector<double> phi = phi_of(g, p);
+  double v = 0, v_exact = 0;
+  for (double f : phi) v += f * g.cell_volume();
+  for (double r : a) v_exact += sphere_volume(r);
+  EXPECT_NEAR(v / v_exact, 1.0, 1e-14);
+  // The shares of each particle sum to 1 (multiples of 1/29).
+  ParticleCellShares s;
+  compute_shares(g, p.x, p.y, p.z, p.radius, s);
+  for (std::size_t r = 0; r < p.size(); ++r) {
+    double w = 0;
+    for (const CellShare& c : s.of(r)) {
+      w += c.fraction;
+      EXPECT_NEAR(c.fraction * 29.0, std::round(c.fraction * 29.0), 1e-12);
+    }
+    EXPECT_NEAR(w, 1.0, 1e-14);
+  }
+}
+
+TEST(DividedVoidFraction, ParticleDeepInsideACellGivesItAllItsVolume) {
+  const FluidGrid g({60e-6, 60e-6, 60e-6}, {3, 3, 3});
+  // Cell (1, 2, 0) spans [20, 40] x [40, 60] x [0, 20] um; a particle of 10 um radius at its centre
+  // reaches 9.18 um with its outer points: all 29 inside.
+  const ParticleSet p = make_particles({{30e-6, 50e-6, 10e-6}}, {10e-6});
+  const std::vector<double> phi = phi_of(g, p);
+  const std::size_t c = g.packed_index(1, 2, 0);
+  for (std::size_t m = 0; m < phi.size(); ++m)
+    EXPECT_EQ(phi[m], m == c ? sphere_volume(10e-6) / g.cell_volume() : 0.0) << m;
+}
+
+TEST(DividedVoidFraction, SharesWrapAcrossPeriodicFaces) {
+  const FluidGrid g({60e-6, 60e-6, 60e-6}, {3, 3, 3});
+  const double R = 8e-6;
+  // Centre 1 um right of the x = 0 face, mid-cell in y and z: the points with offset x < -1 um
+  // belong to the last cell in x (i = 2). Offsets < -1 um: 3 on each sphere (-axis, 4 diagonals
+  // have x = -r/sqrt(3) = -2.9 / -4.2 um): 1 + 4 on each sphere = 10 points.
+  const ParticleSet p = make_particles({{1e-6, 30e-6, 30e-6}}, {R});
+  const std::vector<double> phi = phi_of(g, p);
+  const double vp = sphere_volume(R), vc = g.cell_volume();
+  EXPECT_NEAR(phi[g.packed_index(2, 1, 1)] * vc / vp, 10.0 / 29.0, 1e-14);
+  EXPECT_NEAR(phi[g.packed_index(0, 1, 1)] * vc / vp, 19.0 / 29.0, 1e-14);
+  // The mirror image across the face gives the mirrored shares (x -> L - x).
+  const ParticleSet q = make_particles({{59e-6, 30e-6, 30e-6}}, {R});
+  const std::vector<double> psi = phi_of(g, q);
+  EXPECT_NEAR(psi[g.packed_index(0, 1, 1)] * vc / vp, 10.0 / 29.0, 1e-14);
+  EXPECT_NEAR(psi[g.packed_index(2, 1, 1)] * vc / vp, 19.0 / 29.0, 1e-14);
+  // Same in y, and a particle entirely outside [0, L) is wrapped in.
+  const ParticleSet w = make_particles({{30e-6 + 120e-6, 1e-6 - 60e-6, 30e-6}}, {R});
+  const std::vector<double> pw = phi_of(g, w);
+  EXPECT_NEAR(pw[g.packed_index(1, 2, 1)] * vc / vp, 10.0 / 29.0, 1e-14);
+  EXPECT_NEAR(pw[g.packed_index(1, 0, 1)] * vc / vp, 19.0 / 29.0, 1e-14);
+}
+
+TEST(DividedVoidFraction, PointsBeyondAWallGiveTheirShareToTheCentreCell) {
+  const FluidGrid g({60e-6, 60e-6, 60e-6}, {3, 3, 3});
+  const double R = 8e-6, vp = sphere_volume(R), vc = 8e-15;
+  // Centre at z = 1 um above the bottom wall (an overlapping particle): 10 points lie below
+  // z = 0 and go back to the centre's cell; none is lost.
+  const ParticleSet p = make_particles({{30e-6, 30e-6, 1e-6}}, {R});
+  const std::vector<double> phi = phi_of(g, p);
+  EXPECT_NEAR(phi[g.packed_index(1, 1, 0)] * vc / vp, 1.0, 1e-14);
+  // The same at the top wall, with the particle also straddling a periodic face in x: the
+  // x-shares still wrap, only the z-beyond shares return to the centre cell.
+  const ParticleSet q = make_particles({{1e-6, 30e-6, 59e-6}}, {R});
+  const std::vector<double> psi = phi_of(g, q);
+  double total = 0;
+  for (double f : psi) total += f * vc / vp;
+  EXPECT_NEAR(total, 1.0, 1e-14);
+  // Points with x < 0 and z <= 60 um go to (2, 1, 2): -x axis (1 per sphere), diagonals with
+  // -x and -z (2 per sphere): 6 points; diagonals (-x, +z) are beyond the wall -> centre cell.
+  EXPECT_NEAR(psi[g.packed_index(2, 1, 2)] * vc / vp, 6.0 / 29.0, 1e-14);
+  EXPECT_NEAR(psi[g.packed_index(0, 1, 2)] * vc / vp, 23.0 / 29.0, 1e-14);
+}
+
+TEST(DividedVoidFraction, RandomBedMeanEqualsTheBoxVolumeFraction) {
+  // A uniform random (overlapping) bed, centres in [a, Lz - a]: the cell mean equals the box phi
+  // (conservation), and the interior cells, far from the depleted wall layers, average to the
+  // phi of the accessible slab within the sampling error.
+  const Vec3 L{200e-6, 200e-6, 200e-6};
+  const FluidGrid g(L, {10, 10, 10});
+  const double a = 5e-6;
+  const int n = 6000;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ux(0, L.x), uy(0, L.y), uz(a, L.z - a);
+  std::vector<Vec3> x;
+  for (int r = 0; r < n; ++r) x.push_back({ux(rng), uy(rng), uz(rng)});
+  const ParticleSet p = make_particles(x, std::vector<double>(n, a));
+  const std::vector<double> phi = phi_of(g, p);
+  double mean = 0;
+  for (double f : phi) mean += f;
+  mean /= static_cast<double>(phi.size());
+  const double box_phi = n * sphere_volume(a) / (L.x * L.y * L.z);
+  EXPECT_NEAR(mean / box_phi, 1.0, 1e-13);
+  double interior = 0, interior2 = 0;
+  int cells = 0;
+  for (int k = 1; k < g.nz() - 1; ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const double f = phi[g.packed_index(i, j, k)];
+        interior += f;
+        interior2 += f * f;
+        ++cells;
+      }
+  interior /= cells;
+  const double sd = std::sqrt(interior2 / cells - interior * interior);
+  const double slab_phi = n * sphere_volume(a) / (L.x * L.y * (L.z - 2 * a));
+  EXPECT_NEAR(interior, slab_phi, 4.0 * sd / std::sqrt(cells));
+  std::printf("[random bed] box phi %.5f, cell mean %.5f, interior mean %.5f (slab %.5f), cell sd %.4f\n", box_phi,
+              mean, interior, slab_phi, sd);
+}
+
+// Approximation quality against the exact sphere-cell intersection volumes: one sphere at many
+// random positions in a grid of cubic cells of side h, for the two ratios a/h of this project
+// (Table I grid: a/h = 0.15-0.23; Fig. 3 grid: a/h = 0.5-0.7).
+struct DividedError {
+  double max_abs;          // max over cells |V_divided - V_exact| / V_p
+  double misplaced;        // mean over positions of (1/2) sum_cells |V_divided - V_exact| / V_p
+  double misplaced_centre; // the same for "all the volume in the centre's cell"
+};
+
+DividedError divided_error(double a_over_h, int samples) {
+  const double h = 10e-6, a = a_over_h * h;
+  const FluidGrid g({5 * h, 5 * h, 5 * h}, {5, 5, 5});
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(2 * h, 3 * h);  // centre in the middle cell: no wall
+  DividedError e{0, 0, 0};
+  for (int s = 0; s < samples; ++s) {
+    const Vec3 c{u(rng), u(rng), u(rng)};
+    const ParticleSet p = make_particles({c}, {a});
+    const std::vector<double> phi = phi_of(g, p);
+    const std::size_t centre = containing_cell(g, c);
+    for (int k = 1; k < 4; ++k)
+      for (int j = 1; j < 4; ++j)
+        for (int i = 1; i < 4; ++i) {
+          const Vec3 lo{i * h - c.x, j * h - c.y, k * h - c.z};
+          const Vec3 hi{lo.x + h, lo.y + h, lo.z + h};
+          const double exact = sphere_box_volume(a, lo, hi) / sphere_volume(a);
+          const double div = phi[g.packed_index(i, j, k)] * g.cell_volume() / sphere_volume(a);
+          e.max_abs = std::max(e.max_abs, std::abs(div - exact));
+          e.misplaced += 0.5 * std::abs(div - exact);
+          e.misplaced_centre += 0.5 * std::abs((g.packed_index(i, j, k) == centre ? 1.0 : 0.0) - exact);
+        }
+  }
+  e.misplaced /= samples;
+  e.misplaced_centre /= samples;
+  return e;
+}
+
+TEST(DividedVoidFraction, ApproximatesExactSphereCellVolumes) {
+  // A cell receives a multiple of 1/29 of the particle, so a cell face passing just beside the
+  // centre point misplaces up to |10/29 - 1/2| = 0.155 V_p (a half-space holds 10 or 19 of the
+  // 29 points while the exact split is 1/2); corners add a little. Measured (300 random positions
+  // per ratio, docs/physics_coupling.md): max per cell 0.169 and 0.170 V_p; misplaced volume
+  // per particle 0.040 V_p (a/h = 0.2) and 0.104 V_p (a/h = 0.6), against 0.20 and 0.54 V_p for
+  // the centre-cell method. Bounds: no cell off by more than 5 of the 29 points, and the divided
+  // approach misplaces less than half of what the centre-cell method does.
+  for (const double r : {0.2, 0.6}) {
+    const DividedError e = divided_error(r, 300);
+    std::printf("[divided vs exact] a/h = %.1f: max |error| per cell %.4f V_p; misplaced %.4f V_p "
+                "(centre-cell method %.4f V_p)\n", r, e.max_abs, e.misplaced, e.misplaced_centre);
+    EXPECT_LT(e.max_abs, 5.0 / 29.0) << r;
+    EXPECT_LT(e.misplaced, 0.5 * e.misplaced_centre) << r;
+  }
+}
+
+// --- momentum exchange ----------------------------------------------------------------------
+
+FluidParams small_fluid(std::array<int, 3> cells, Vec3 size, Vec3 U = {0, 0, 0}) {
+  FluidParams f;
+  f.cells = cells;
+  f.box_size = size;
+  f.top_wall_velocity = U;
+  f.viscosity = 1e-3;
+  f.density = 1e3;
+  return f;
+}
+
+ParticleSet random_suspension(const Vec3& L, int n, std::uint64_t seed, double velocity_scale) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(0, L.x), uy(0, L.y), uz(0, 1), uv(-1, 1);
+  std::vector<Vec3> x;
+  std::vector<double> a;
+  for (int r = 0; r < n; ++r) {
+    const double ar = (r % 2) ? 7e-6 : 5e-6;  // bidisperse: beta depends on a
+    x.push_back({ux(rng), uy(rng), ar + (L.z - 2 * ar) * uz(rng)});
+    a.push_back(ar);
+  }
+  ParticleSet p = make_particles(x, a);
+  for (std::size_t r = 0; r < p.size(); ++r)
+    p.set_velocity(r, velocity_scale * Vec3{uv(rng), uv(rng), uv(rng)});
+  return p;
+}
+
+// The fluid solver's own drag on its faces (fluid_solver.cpp: n beta_f (u_f - u_p,f), arithmetic
+// face means) and body force (face means), summed over the faces it solves, from the fields it
+// stores: an independent evaluation of what the fluid receives.
+Vec3 fluid_received(const FluidSolver& s) {
+  const FluidGrid& g = s.grid();
+  const FluidFields& f = s.fields();
+  double out[3] = {0, 0, 0};
+  for (int d = 0; d < 2; ++d)
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) {
+          const int il = d == 0 ? (i + g.nx() - 1) % g.nx() : i, jl = d == 1 ? (j + g.ny() - 1) % g.ny() : j;
+          const std::size_t P = g.index(i, j, k), L = g.index(il, jl, k);
+          const double nb = 0.5 * (f.drag_coefficient[P] + f.drag_coefficient[L]);
+          const double up = 0.5 * (f.solid_velocity[d][P] + f.solid_velocity[d][L]);
+          const double fb = 0.5 * (f.body_force[d][P] + f.body_force[d][L]);
+          out[d] += g.cell_volume() * (fb - nb * (f.velocity[d][P] - up));
+        }
+  return {out[0], out[1], 0.0};
+}
+
+TEST(CouplingExchange, FluidParticleMomentumExchangeSumsToZero) {
+  const Vec3 L{120e-6, 90e-6, 150e-6};
+  FluidSolver fluid(small_fluid({4, 3, 5}, L, {0.01, 0.002, 0}));
+  // A non-trivial fluid velocity field, so that interpolation to the particles differs from the
+  // cell values.
+  fluid.set_velocity_field([&](const Vec3& x) {
+    return Vec3{0.01 * x.z / L.z + 1e-3 * std::sin(2 * kPi * x.y / L.y), 2e-3 * std::cos(2 * kPi * x.x / L.x),
+                1e-3 * std::sin(2 * kPi * x.x / L.x) * std::sin(kPi * x.z / L.z)};
+  });
+  ParticleSet p = random_suspension(L, 300, 5, 3e-3);
+  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  c.to_fluid(p, fluid);  // no DEM step yet: instantaneous drag
+  const CouplingExchange& e = c.last_exchange();
+  const double scale = norm(e.particle_drag);
+  ASSERT_GT(scale, 0);
+  EXPECT_LT(c.exchange_residual(), 1e-13 * scale);
+  // Independently, from the solver's stored fields: x and y (the periodic directions, where the
+  // solver's face sums are conservative) equal minus the particle drag.
+  const Vec3 recv = fluid_received(fluid);
+  EXPECT_LT(std::abs(recv.x + e.particle_drag.x), 1e-12 * scale);
+  EXPECT_LT(std::abs(recv.y + e.particle_drag.y), 1e-12 * scale);
+  // Sum of n beta V over cells = sum of beta_r (Eq. 24 from Eq. 19).
+  double nbv = 0, b = 0;
+  for (double v : c.drag_coefficient()) nbv += v * fluid.grid().cell_volume();
+  for (double v : c.particle_drag_coefficient()) b += v;
+  EXPECT_NEAR(nbv / b, 1.0, 1e-13);
+
+  // DEM steps with changing particle velocities, a fluid step in between: the next hand-over is
+  // the interval mean of exactly what add_to_particles gave.
+  fluid.step(1e-6);
+  Vec3 given{};
+  const int steps = 7;
+  for (int s = 0; s < steps; ++s) {
+    for (std::size_t r = 0; r < p.size(); ++r) p.vx[r] += 1e-4 * (s + 1) * (static_cast<double>(r % 3) - 1.0);
+    given += c.add_to_particles(p, fluid, false);
+  }
+  c.to_fluid(p, fluid);
+  EXPECT_EQ(c.last_exchange().steps, static_cast<std::size_t>(steps));
+  EXPECT_LT(norm(c.last_exchange().particle_drag - given / steps), 1e-13 * norm(given / steps));
+  EXPECT_LT(c.exchange_residual(), 1e-13 * norm(given / steps));
+  const Vec3 recv2 = fluid_received(fluid);
+  EXPECT_LT(std::abs(recv2.x + given.x / steps), 1e-12 * norm(given / steps));
+  EXPECT_LT(std::abs(recv2.y + given.y / steps), 1e-12 * norm(given / steps));
+}
+
+TEST(CouplingExchange, ReSortingParticlesBetweenCouplingsChangesNothing) {
+  const Vec3 L{120e-6, 90e-6, 150e-6};
+  FluidSolver fa(small_fluid({4, 3, 5}, L, {0.01, 0, 0})), fb(small_fluid({4, 3, 5}, L, {0.01, 0, 0}));
+  fa.initialise_simple_shear();
+  fb.initialise_simple_shear();
+  ParticleSet p = random_suspension(L, 50, 9, 1e-3), q = p;
+  FluidParticleCoupling ca(fa.grid(), fa.params()), cb(fb.grid(), fb.params());
+  ca.to_fluid(p, fa);
+  cb.to_fluid(q, fb);
+  fa.step(1e-6);
+  fb.step(1e-6);
+  // Reverse q's order (as a neighbour-list rebuild would re-sort it).
+  ParticleSet rq = q;
+  const std::size_t n = q.size();
+  for (auto* v : rq.double_arrays()) std::reverse(v->begin(), v->end());
+  std::reverse(rq.id.begin(), rq.id.end());
+  std::reverse(rq.species.begin(), rq.species.end());
+  const Vec3 ta = ca.add_to_particles(p, fa, true);
+  const Vec3 tb = cb.add_to_particles(rq, fb, true);
+  EXPECT_LT(norm(ta - tb), 1e-15 * norm(ta));
+  for (std::size_t r = 0; r < n; ++r) {
+    EXPECT_EQ(p.fx[r], rq.fx[n - 1 - r]);
+    EXPECT_EQ(p.fz[r], rq.fz[n - 1 - r]);
+    EXPECT_EQ(p.ty[r], rq.ty[n - 1 - r]);
+  }
+  ca.to_fluid(p, fa);
+  cb.to_fluid(rq, fb);
+  EXPECT_LT(norm(ca.last_exchange().particle_drag - cb.last_exchange().particle_drag), 1e-15 * norm(ta));
+}
+
+TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {
+  // One particle deep inside one cell: beta_r = beta(a, |u_e,c - u_p,c|, eps_c) and
+  // n beta = beta_r / V_c; the drag is beta_r (u_e(x_r) - u_r).
+  const Vec3 L{60e-6, 60e-6, 60e-6};
+  FluidSolver fluid(small_fluid({3, 3, 3}, L, {0.02, 0, 0}));
+  fluid.initialise_simple_shear();
+  ParticleSet p = make_particles({{30e-6, 30e-6, 30e-6}}, {7e-6});
+  p.set_velocity(0, {-0.01, 0.003, 0.002});
+  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  c.to_fluid(p, fluid);
+  const double vc = fluid.grid().cell_volume(), eps = 1 - sphere_volume(7e-6) / vc;
+  const Vec3 ue = fluid.cell_velocity(1, 1, 1);
+  const double beta = di_felice_beta(7e-6, norm(ue - p.velocity(0)), eps, 1e3, 1e-3);
+  EXPECT_NEAR(c.particle_drag_coefficient()[0] / beta, 1.0, 1e-14);
+  EXPECT_NEAR(c.drag_coefficient()[fluid.grid().packed_index(1, 1, 1)] * vc / beta, 1.0, 1e-14);
+  EXPECT_NEAR(c.void_fraction()[fluid.grid().packed_index(1, 1, 1)], eps, 1e-15);
+  const Vec3 f_expected = beta * (fluid.velocity_at(p.position(0)) - p.velocity(0));
+  const Vec3 f = c.add_to_particles(p, fluid, false);
+  EXPECT_LT(norm(f - f_expected), 1e-14 * norm(f_expected));
+}
+
+// --- buoyancy and rotation ------------------------------------------------------------------
+
+TEST(CouplingBuoyancy, HydrostaticFluidGivesArchimedesEverywhereIncludingWallCells) {
+  const Vec3 L{90e-6, 90e-6, 120e-6};
+  FluidParams prm = small_fluid({3, 3, 4}, L);
+  prm.gravity = {0, 0, -9.81};
+  FluidSolver fluid(prm);
+  ParticleSet p = random_suspension(L, 60, 21, 0.0);  // at rest, nonuniform eps, wall cells too
+  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  // The incremental projection relaxes to hydrostatics geometrically when dt is below the
+  // viscous time rho h^2/eta (0.9 ms here); 150 steps of 0.1 ms converge to round-off.
+  for (int s = 0; s < 150; ++s) {
+    c.to_fluid(p, fluid);
+    fluid.step(1e-4);
+  }
+  c.add_to_particles(p, fluid, false);
+  double worst = 0;
+  for (std::size_t r = 0; r < p.size(); ++r) {
+    const Vec3 expected{0, 0, 1e3 * 9.81 * sphere_volume(p.radius[r])};  // -V_p grad p, grad p = rho g
+    worst = std::max(worst, norm(c.particle_buoyancy()[r] - expected) / norm(expected));
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(CouplingRotation, FluidRotationOfSimpleShearIsHalfTheShearRate) {
+  const Vec3 L{60e-6, 60e-6, 100e-6};
+  const double U = 0.05, rate = U / L.z;
+  FluidSolver fluid(small_fluid({3, 3, 5}, L, {U, 0, 0}));
+  fluid.initialise_simple_shear();
+  for (const double z : {0.0, 3e-6, 50e-6, 97e-6, 100e-6}) {
+    const Vec3 w = fluid_rotation_at(fluid, {13e-6, 41e-6, z});
+    EXPECT_NEAR(w.y, 0.5 * rate, 1e-9 * rate) << z;  // omega = (1/2) du/dz e_y
+    EXPECT_NEAR(w.x, 0.0, 1e-9 * rate);
+    EXPECT_NEAR(w.z, 0.0, 1e-9 * rate);
+  }
+  // Eq. (25) on a particle spinning at omega_r: l = 8 pi eta a^3 (omega_e - omega_r).
+  ParticleSet p = make_particles({{30e-6, 30e-6, 50e-6}}, {5e-6});
+  p.set_velocity(0, {U * 0.5, 0, 0});
+  p.set_angular_velocity(0, {0.1 * rate, 0, 0});
+  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  c.to_fluid(p, fluid);
+  c.add_to_particles(p, fluid, true);
+  const double k = 8 * kPi * 1e-3 * 125e-18;
+  EXPECT_NEAR(p.tx[0], -k * 0.1 * rate, 1e-12 * k * rate);
+  EXPECT_NEAR(p.ty[0], k * 0.5 * rate, 1e-9 * k * rate);
+  EXPECT_NEAR(p.tz[0], 0.0, 1e-12 * k * rate);
+}
+
+}  // namespace
+}  // namespace slurry
