@@ -22,7 +22,7 @@ std::string timeseries_row(const StressSample& s, const ViscositySample& v) {
 }
 
 std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz,
-                         double fluid_shear_stress, double eta_gamma_dot) {
+                         const std::vector<double>& fluid_shear_stress, double eta_gamma_dot) {
   std::string out =
       "z,u_x_fluid,u_x_solid,shear_rate_solid,phi,sigma_xz_contact,sigma_xz_repulsion,sigma_xz_lubrication,"
       "sigma_xz_fluid,eta_r_local\n";
@@ -35,8 +35,8 @@ std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& f
     const double sc = solid.shear_stress(b, kContact), sr = solid.shear_stress(b, kRepulsion),
                  sl = solid.shear_stress(b, kLubrication);
     out += fmt::format("{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n", solid.z_center(b),
-                       fluid_ux[b], solid.velocity_x(b), gd, solid.phi(b), sc, sr, sl, fluid_shear_stress,
-                       (sc + sr + sl + fluid_shear_stress) / eta_gamma_dot);
+                       fluid_ux[b], solid.velocity_x(b), gd, solid.phi(b), sc, sr, sl, fluid_shear_stress[b],
+                       (sc + sr + sl + fluid_shear_stress[b]) / eta_gamma_dot);
   }
   return out;
 }

@@ -24,6 +24,6 @@ std::string timeseries_row(const StressSample& s, const ViscositySample& v);
 // With the per-bin pair shear stresses and the fluid's (uniform) eta_BG gamma-dot, the local
 // relative viscosity over eta_e and the nominal shear rate.
 std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz,
-                         double fluid_shear_stress, double eta_gamma_dot);
+                         const std::vector<double>& fluid_shear_stress, double eta_gamma_dot);
 
 }  // namespace slurry

@@ -107,7 +107,9 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       v.contact = smp.shear(kContact) * norm;
       v.repulsion = smp.shear(kRepulsion) * norm;
       v.lubrication = smp.shear(kLubrication) * norm;
-      v.wall = (smp.wall_top_shear + smp.fluid_shear_stress) * norm;
+      // Top-wall stress: particles' contact/lubrication on the wall plus the fluid's own stress
+      // there (resolved), or the imposed eta_BG gamma-dot (prescribed).
+      v.wall = (smp.wall_top_shear + (sim.resolved() ? smp.fluid_wall_top_shear : smp.fluid_shear_stress)) * norm;
       timeseries += timeseries_row(smp, v);
       if (smp.strain >= c.run.average_from) {
         w_total.push_back(v.total());
@@ -182,11 +184,17 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
                "z-planes (sigma_zx of the pair virial); eta_r_wall = top-wall shear stress plus the fluid's "
                "eta_BG part";
 
-  std::vector<double> fluid_ux(bins);
+  // Fluid columns of profiles.csv: the fluid at the end of the run (resolved; the grid's
+  // layers when the bins are the grid's z-cells) or the imposed flow.
+  std::vector<double> fluid_ux(bins), fluid_tau(bins, sim.bg_relative_viscosity() * eta * gd);
   for (int b = 0; b < bins; ++b) fluid_ux[b] = sim.fluid_velocity_x(profile.z_center(b));
+  if (sim.resolved()) {
+    const std::vector<double> tau = sim.fluid_shear_stress_profile();
+    for (int b = 0; b < bins; ++b)
+      fluid_tau[b] = tau[std::min(tau.size() - 1, static_cast<std::size_t>(b) * tau.size() / static_cast<std::size_t>(bins))];
+  }
   write_file_atomically(opt.out / "timeseries.csv", timeseries);
-  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z,
-                                                           sim.bg_relative_viscosity() * eta * gd, eta * gd));
+  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd));
   write_file_atomically(opt.out / "summary.json", j.dump(2) + "\n");
   return r;
 }

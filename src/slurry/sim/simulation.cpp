@@ -12,6 +12,8 @@
 
 #include "slurry/analysis/scales.hpp"
 #include "slurry/core/error.hpp"
+#include "slurry/coupling/fluid_particle_coupling.hpp"
+#include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/particles/integrator.hpp"
 
 namespace slurry {
@@ -83,11 +85,7 @@ Packing Simulation::make_packing(const Case& c) {
 }
 
 Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
-  if (c.fluid.model == "resolved")
-    throw InputError("fluid.model", "\"resolved\"",
-                     "the two-way coupled fluid is not wired into the step loop in this version (the solver is "
-                     "validated on its own: slurry validate couette poiseuille porous_medium); use \"prescribed\" "
-                     "or \"none\"");
+
   model_ = make_interaction_model(c);
   shear_rate_ = c.nominal_shear_rate();
   wall_velocity_ = c.top_wall_velocity();
@@ -143,8 +141,60 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
     p_.inv_inertia[i] = 1.0 / (0.4 * m * packing.radius[i] * packing.radius[i]);
     p_.vx[i] = flow_.velocity_x(packing.position[i].z);
   }
+  resolved_ = c.fluid.model == "resolved";
+  if (resolved_) {
+    // fluid.model = "resolved": the VANS solver on the case's grid, driven by the top wall,
+    // started from the simple-shear profile; the particles start at the fluid's velocity.
+    FluidParams fp;
+    fp.box_size = c.domain.size;
+    fp.cells = c.domain.cells;
+    fp.viscosity = c.fluid.viscosity;
+    fp.density = c.fluid.density;
+    fp.gravity = c.fluid.gravity;
+    fp.top_wall_velocity = {wall_velocity_, 0, 0};
+    fp.bg_D = c.fluid.bg_D;
+    fp.bg_F = c.fluid.bg_F;
+    fluid_ = std::make_unique<FluidSolver>(fp);
+    fluid_->initialise_simple_shear();
+    coupling_ = std::make_unique<FluidParticleCoupling>(fluid_->grid(), fp, CouplingParams{});
+  }
   rebuild_neighbors();
+  if (resolved_) coupling_->to_fluid(p_, *fluid_);
   compute_forces(nullptr, nullptr);
+}
+
+Simulation::~Simulation() = default;
+Simulation::Simulation(Simulation&&) noexcept = default;
+Simulation& Simulation::operator=(Simulation&&) noexcept = default;
+
+double Simulation::fluid_velocity_x(double z) const {
+  if (!resolved_) return flow_.velocity_x(z);
+  const FluidZProfile prof = fluid_->z_profile();
+  const auto& zs = prof.z;
+  if (zs.empty()) return 0.0;
+  // linear interpolation between layer centres, to the walls' velocities beyond them
+  if (z <= zs.front()) return prof.u_x.front() * std::max(0.0, z) / zs.front();
+  if (z >= zs.back())
+    return prof.u_x.back() + (wall_velocity_ - prof.u_x.back()) * (z - zs.back()) / (box_.L.z - zs.back());
+  std::size_t k = 1;
+  while (k < zs.size() && zs[k] < z) ++k;
+  const double w = (z - zs[k - 1]) / (zs[k] - zs[k - 1]);
+  return (1 - w) * prof.u_x[k - 1] + w * prof.u_x[k];
+}
+
+std::vector<double> Simulation::fluid_shear_stress_profile() const {
+  const FluidZProfile prof = fluid_->z_profile();
+  const std::size_t nz = prof.z.size();
+  std::vector<double> tau(nz, 0.0);
+  const double eta = case_.fluid.viscosity;
+  for (std::size_t k = 0; k < nz; ++k) {
+    // du_x/dz by central differences, with the wall velocities at the walls
+    const double z_lo = k == 0 ? 0.0 : prof.z[k - 1], u_lo = k == 0 ? 0.0 : prof.u_x[k - 1];
+    const double z_hi = k + 1 == nz ? box_.L.z : prof.z[k + 1], u_hi = k + 1 == nz ? wall_velocity_ : prof.u_x[k + 1];
+    const double phi = 1.0 - prof.void_fraction[k];
+    tau[k] = eta * (1 + case_.fluid.bg_D * phi + case_.fluid.bg_F * phi * phi) * (u_hi - u_lo) / (z_hi - z_lo);
+  }
+  return tau;
 }
 
 double Simulation::bg_relative_viscosity() const {
@@ -155,7 +205,7 @@ double Simulation::bg_relative_viscosity() const {
 
 void Simulation::rebuild_neighbors() {
   builder_.build(p_, list_, box_, pair_cut2_, case_.n_species(), order_);
-  if (has_fluid_) flow_.update_drag_coefficients(p_, beta_);  // beta follows the particles' new order
+  if (has_fluid_ && !resolved_) flow_.update_drag_coefficients(p_, beta_);  // beta follows the new order
 }
 
 namespace {
@@ -182,7 +232,17 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
   timers_.pairs += since(t);
   if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_tally);
   timers_.walls += since(t);
-  if (has_fluid_) flow_.add_forces(p_, beta_);
+  if (resolved_) {
+    coupling_->add_to_particles(p_, *fluid_, case_.fluid.stokes_torque);  // drag, buoyancy (Eqs. 14, 18)
+    const Vec3 g = case_.fluid.gravity;
+    if (g.x != 0 || g.y != 0 || g.z != 0)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double m = 1.0 / p_.inv_mass[i];  // weight m g; buoyancy comes from the fluid pressure
+        p_.fx[i] += m * g.x;
+        p_.fy[i] += m * g.y;
+        p_.fz[i] += m * g.z;
+      }
+  } else if (has_fluid_) flow_.add_forces(p_, beta_);
   else if (case_.fluid.gravity.x != 0 || case_.fluid.gravity.y != 0 || case_.fluid.gravity.z != 0)
     for (std::size_t i = 0; i < n; ++i) {
       const double m = 1.0 / p_.inv_mass[i];
@@ -204,9 +264,17 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   if (builder_.needs_rebuild(p_, list_, box_)) {
     rebuild_neighbors();
     timers_.neighbors += since(t);
-  } else if (has_fluid_ && steps_ % coupling_interval_ == 0) {
+  } else if (has_fluid_ && !resolved_ && steps_ % coupling_interval_ == 0) {
     flow_.update_drag_coefficients(p_, beta_);
     timers_.coupling += since(t);
+  }
+  if (resolved_ && steps_ % coupling_interval_ == 0) {
+    // Every coupling interval: void fraction, solid velocity and drag per cell to the fluid,
+    // one fluid step of dt_CFD; the particles then read the new fluid every DEM step.
+    coupling_->to_fluid(p_, *fluid_);
+    timers_.coupling += since(t);
+    fluid_->step(coupling_interval_ * dt_);
+    timers_.fluid += since(t);
   }
   evaluate_forces(pair_tally, wall_tally, dt_);
   t = Clock::now();
@@ -249,6 +317,13 @@ StressSample Simulation::step_sampled() {
   for (int c = 0; c < kPairContributions; ++c)
     for (int k = 0; k < 9; ++k) s.sigma[c].v[k] = pt.virial[c].v[k] / V;
   s.fluid_shear_stress = bg_relative_viscosity() * case_.fluid.viscosity * shear_rate_;
+  if (resolved_) {
+    const std::vector<double> tau = fluid_shear_stress_profile();
+    double sum = 0;
+    for (double v : tau) sum += v;
+    s.fluid_shear_stress = tau.empty() ? 0.0 : sum / static_cast<double>(tau.size());
+    s.fluid_wall_top_shear = fluid_->wall_shear_stress(0, true);
+  }
   const double v_bin = V / profile_bins_;
   s.bin_shear.resize(pt.bin_shear.size());
   for (std::size_t k = 0; k < pt.bin_shear.size(); ++k) s.bin_shear[k] = pt.bin_shear[k] / v_bin;

@@ -4,6 +4,7 @@
 // forces, half kick. Stress tallies are taken only on sampling steps.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "slurry/core/case.hpp"
@@ -19,12 +20,16 @@
 
 namespace slurry {
 
+class FluidSolver;
+class FluidParticleCoupling;
+
 // One sample of the stress by contribution (Pa) and bookkeeping, at a sampling step.
 struct StressSample {
   double time = 0, strain = 0;
   std::array<Tensor3, kPairContributions> sigma{};  // pair virial / V, tension positive
   double fluid_shear_stress = 0;                    // eta_BG gamma-dot (Eqs. 40, 42)
   double wall_top_shear = 0, wall_bottom_shear = 0; // x-force of each wall on the particles / area
+  double fluid_wall_top_shear = 0;                  // resolved fluid: its shear stress on the top wall
   double contacts_per_particle = 0;
   long wall_contacts = 0;
   double kinetic_energy = 0;                        // of the velocity fluctuations, J
@@ -43,6 +48,9 @@ struct StepTimers {
 class Simulation {
  public:
   Simulation(const Case& c, const Packing& packing);
+  ~Simulation();
+  Simulation(Simulation&&) noexcept;
+  Simulation& operator=(Simulation&&) noexcept;
 
   // The packing a case asks for: generated from the seed, or read from run.packing.
   static Packing make_packing(const Case& c);
@@ -61,7 +69,14 @@ class Simulation {
   double shear_rate() const { return shear_rate_; }
   std::int64_t steps() const { return steps_; }
   std::uint64_t neighbor_builds() const { return list_.builds; }
-  double fluid_velocity_x(double z) const { return flow_.velocity_x(z); }
+  // Fluid x-velocity at height z: the imposed flow, or the resolved fluid's x-y average.
+  double fluid_velocity_x(double z) const;
+  bool resolved() const { return resolved_; }
+  const FluidSolver* fluid() const { return fluid_.get(); }
+  const FluidParticleCoupling* coupling() const { return coupling_.get(); }
+  // Resolved fluid: the x-y averaged shear stress of <S>*_e, eta_BG(phi) du_x/dz, per z-layer
+  // of the grid (Pa), and its mean over the layers.
+  std::vector<double> fluid_shear_stress_profile() const;
   double bg_relative_viscosity() const;  // eta_BG / eta_e at the box's phi, Eq. (42)
   const StepTimers& timers() const { return timers_; }
   int profile_bins() const { return profile_bins_; }
@@ -97,6 +112,9 @@ class Simulation {
   std::int64_t steps_ = 0;
   int coupling_interval_ = 1;
   bool has_fluid_ = true;
+  bool resolved_ = false;
+  std::unique_ptr<FluidSolver> fluid_;
+  std::unique_ptr<FluidParticleCoupling> coupling_;
   int profile_bins_ = 1;
   StepTimers timers_;
 };
