@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   slurry::add_validate_command(app);
   slurry::add_keys_command(app);
   slurry::add_bench_command(app);
+  slurry::add_analyze_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

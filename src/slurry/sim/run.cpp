@@ -94,6 +94,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
                              sim.particles().size(), total_steps, dt, c.run.strain, threads);
 
+  long samples_written = 0;
+  try {
   for (long s = 1; s <= total_steps; ++s) {
     if (s % sample_every == 0 || s == total_steps) {
       const StressSample smp = sim.step_sampled();
@@ -111,6 +113,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       // there (resolved), or the imposed eta_BG gamma-dot (prescribed).
       v.wall = (smp.wall_top_shear + (sim.resolved() ? smp.fluid_wall_top_shear : smp.fluid_shear_stress)) * norm;
       timeseries += timeseries_row(smp, v);
+      // Rewritten every 100 samples, so an interrupted or failed run keeps its history.
+      if (++samples_written % 100 == 0) write_file_atomically(opt.out / "timeseries.csv", timeseries);
       if (smp.strain >= c.run.average_from) {
         w_total.push_back(v.total());
         w_fluid.push_back(v.fluid);
@@ -135,6 +139,10 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
                                sim.strain(), c.run.strain, rate, rate * static_cast<double>(sim.particles().size()),
                                hms(static_cast<double>(total_steps - s) / rate));
     }
+  }
+  } catch (const std::exception&) {
+    write_file_atomically(opt.out / "timeseries.csv", timeseries);  // what there is, for diagnosis
+    throw;
   }
   const double wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
 
