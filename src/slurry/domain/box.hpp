@@ -26,9 +26,15 @@ struct Box {
     if (lees_edwards) {
       if (d.z > 0.5 * L.z) { d.z -= L.z; d.x -= le_offset; zshift = -1; }
       else if (d.z < -0.5 * L.z) { d.z += L.z; d.x += le_offset; zshift = 1; }
+      if (zshift != 0) d.x -= L.x * std::nearbyint(d.x * inv_L.x);  // the offset can be up to Lx
     }
-    d.x -= L.x * std::nearbyint(d.x * inv_L.x);
-    d.y -= L.y * std::nearbyint(d.y * inv_L.y);
+    // Positions are kept within a fraction of the skin of the box (wrapped at every rebuild), so
+    // |d| < 1.5 L and one compare-and-subtract per axis finds the nearest image (cheaper than
+    // nearbyint, which portable x86-64 code calls in libm).
+    if (d.x > 0.5 * L.x) d.x -= L.x;
+    else if (d.x < -0.5 * L.x) d.x += L.x;
+    if (d.y > 0.5 * L.y) d.y -= L.y;
+    else if (d.y < -0.5 * L.y) d.y += L.y;
     return d;
   }
 

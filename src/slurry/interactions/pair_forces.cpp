@@ -180,15 +180,26 @@ void add_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel&
   else pair_pass<false>(p, list, model, box, flow, dt, buffers, nullptr);
 }
 
+void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
+                     std::vector<std::uint32_t>& out) {
+  out.clear();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double lim = model.wall[p.species[i]].reach + p.radius[i] + skin;
+    if (p.z[i] < lim || box.L.z - p.z[i] < lim) out.push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
 void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity,
-                     const AmbientShear& flow, double dt, WallTally* tally) {
+                     const AmbientShear& flow, double dt, const std::vector<std::uint32_t>& candidates,
+                     WallTally* tally) {
   (void)flow;  // sphere-wall lubrication uses the velocity relative to the wall (docs/physics.md)
-  const std::size_t n = p.size();
+  const std::size_t n = candidates.size();
   const double Lz = box.L.z;
   double fbx = 0, fby = 0, fbz = 0, ftx = 0, fty = 0, ftz = 0;
   long contacts = 0;
 #pragma omp parallel for schedule(static) reduction(+ : fbx, fby, fbz, ftx, fty, ftz, contacts) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t q = 0; q < n; ++q) {
+    const std::size_t i = candidates[q];
     const PairConstants& c = model.wall[p.species[i]];
     const double a = p.radius[i];
     const Vec3 v = p.velocity(i), w = p.angular_velocity(i);

@@ -2,6 +2,9 @@
 // The one pass over the pair list: contact, repulsion and lubrication from one geometry
 // computation per pair (DESIGN.md §4). The wall pass does the same for each particle against
 // the two flat walls.
+#include <cstdint>
+#include <vector>
+
 #include "slurry/domain/box.hpp"
 #include "slurry/interactions/force_buffers.hpp"
 #include "slurry/interactions/interaction_model.hpp"
@@ -30,7 +33,15 @@ struct WallTally {
 
 // Particle-wall contact (R* = a, m* = m), optional wall repulsion and sphere-wall lubrication.
 // The top wall (z = Lz) moves at wall_velocity in x.
+// Only the particles in `candidates` are visited: those within reach of a wall plus the skin at
+// the last neighbour rebuild (wall_candidates()), which is every particle that can touch a wall
+// before the next rebuild.
 void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity,
-                     const AmbientShear& flow, double dt, WallTally* tally);
+                     const AmbientShear& flow, double dt, const std::vector<std::uint32_t>& candidates,
+                     WallTally* tally);
+
+// The particles within a wall's interaction reach plus `skin`.
+void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
+                     std::vector<std::uint32_t>& out);
 
 }  // namespace slurry

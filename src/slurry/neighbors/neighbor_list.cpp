@@ -90,6 +90,16 @@ bool NeighborBuilder::needs_rebuild(const ParticleSet& p, const NeighborList& li
   return moved != 0;
 }
 
+bool NeighborBuilder::needs_rebuild(double max_displacement2, const NeighborList& list, const Box& box) {
+  double slide = 0;
+  if (box.lees_edwards) {
+    slide = box.le_offset - list.le_offset0;
+    slide = std::abs(slide - box.L.x * std::nearbyint(slide / box.L.x));
+  }
+  const double lim = 0.5 * (list.skin - slide);
+  return lim <= 0 || max_displacement2 > lim * lim;
+}
+
 void NeighborBuilder::bin(const ParticleSet& p, const Box& box) {
   (void)box;
   const std::size_t n = p.size();

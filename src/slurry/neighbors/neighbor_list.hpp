@@ -35,6 +35,8 @@ class NeighborBuilder {
   // True when a listed-out pair may have come within range: some particle moved more than
   // half the skin (less the Lees-Edwards images' slide) since the last build.
   bool needs_rebuild(const ParticleSet& p, const NeighborList& list, const Box& box) const;
+  // The same test from the largest squared displacement since the build (kick_drift's result).
+  static bool needs_rebuild(double max_displacement2, const NeighborList& list, const Box& box);
 
   // Re-sorts the particles by cell (spatial locality; `order` returns the permutation so that
   // per-particle arrays held elsewhere can follow), then rebuilds the pair list. `pair_cut`

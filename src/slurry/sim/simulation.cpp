@@ -204,7 +204,9 @@ double Simulation::bg_relative_viscosity() const {
 }
 
 void Simulation::rebuild_neighbors() {
+  wrap_into_box(p_, box_);
   builder_.build(p_, list_, box_, pair_cut2_, case_.n_species(), order_);
+  if (!box_.lees_edwards) wall_candidates(p_, model_, box_, list_.skin, wall_candidates_);
   if (has_fluid_ && !resolved_) flow_.update_drag_coefficients(p_, beta_);  // beta follows the new order
 }
 
@@ -230,7 +232,7 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
   timers_.integration += since(t);
   add_pair_forces(p_, list_, model_, box_, ambient, history_dt, buffers_, pair_tally);
   timers_.pairs += since(t);
-  if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_tally);
+  if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_candidates_, wall_tally);
   timers_.walls += since(t);
   if (resolved_) {
     coupling_->add_to_particles(p_, *fluid_, case_.fluid.stokes_torque);  // drag, buoyancy (Eqs. 14, 18)
@@ -255,13 +257,12 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
 
 void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   auto t = Clock::now();
-  half_kick(p_, dt_);
   if (box_.lees_edwards) box_.le_offset = std::fmod(box_.le_velocity * (time_ + dt_), box_.L.x);
-  drift(p_, box_, dt_);
+  const double moved2 = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0);
   time_ += dt_;
   ++steps_;
   timers_.integration += since(t);
-  if (builder_.needs_rebuild(p_, list_, box_)) {
+  if (NeighborBuilder::needs_rebuild(moved2, list_, box_)) {
     rebuild_neighbors();
     timers_.neighbors += since(t);
   } else if (has_fluid_ && !resolved_ && steps_ % coupling_interval_ == 0) {
@@ -271,6 +272,7 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   if (resolved_ && steps_ % coupling_interval_ == 0) {
     // Every coupling interval: void fraction, solid velocity and drag per cell to the fluid,
     // one fluid step of dt_CFD; the particles then read the new fluid every DEM step.
+    wrap_into_box(p_, box_);  // the 29 points of each particle are binned from its centre
     coupling_->to_fluid(p_, *fluid_);
     timers_.coupling += since(t);
     fluid_->step(coupling_interval_ * dt_);

@@ -107,6 +107,7 @@ class Simulation {
   std::vector<double> beta_;
   std::vector<double> pair_cut2_;
   std::vector<std::uint32_t> order_;
+  std::vector<std::uint32_t> wall_candidates_;
   double dt_ = 0, shear_rate_ = 0, wall_velocity_ = 0;
   double time_ = 0;
   std::int64_t steps_ = 0;
