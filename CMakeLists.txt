@@ -14,6 +14,9 @@ option(SLURRY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer
 option(SLURRY_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 option(SLURRY_TESTS "Build the test suite" ON)
 
+# Nothing reads errno after maths calls; without it sqrt/log inline fully.
+add_compile_options(-fno-math-errno)
+
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <numbers>
 #include <sstream>
 
@@ -143,6 +144,9 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
   }
   resolved_ = c.fluid.model == "resolved";
   if (resolved_) {
+    std::cerr << "slurry: WARNING: fluid.model = \"resolved\" is experimental in this version: the divided "
+                 "void fraction moves V_p/29 between cells at once, and the pressure answering it gives "
+                 "buoyancy spikes that can make the run unstable (docs/physics.md, Deviations 14)\n";
     // fluid.model = "resolved": the VANS solver on the case's grid, driven by the top wall,
     // started from the simple-shear profile; the particles start at the fluid's velocity.
     FluidParams fp;
