@@ -12,22 +12,13 @@
 #include "slurry/interactions/interaction_model.hpp"
 #include "slurry/interactions/repulsion.hpp"
 #include "slurry/particles/packing.hpp"
+#include "slurry/particles/packing_request.hpp"
 
 namespace slurry {
 namespace {
 
 std::string um(double a) { return fmt::format("{:g}um", a * 1e6); }
 
-PackingRequest packing_request(const Case& c) {
-  PackingRequest r;
-  r.box = c.domain.size;
-  r.walls_z = !c.lees_edwards();
-  r.radii = c.particles.radii;
-  r.volume_shares = c.particles.volume_shares;
-  r.volume_fraction = c.particles.volume_fraction;
-  r.seed = c.run.seed;
-  return r;
-}
 
 }  // namespace
 

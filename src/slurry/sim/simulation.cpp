@@ -16,6 +16,7 @@
 #include "slurry/coupling/fluid_particle_coupling.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/particles/integrator.hpp"
+#include "slurry/particles/packing_request.hpp"
 
 namespace slurry {
 namespace {
@@ -43,16 +44,6 @@ Packing read_packing_file(const Case& c) {
   return pk;
 }
 
-PackingRequest request_for(const Case& c) {
-  PackingRequest r;
-  r.box = c.domain.size;
-  r.walls_z = !c.lees_edwards();
-  r.radii = c.particles.radii;
-  r.volume_shares = c.particles.volume_shares;
-  r.volume_fraction = c.particles.volume_fraction;
-  r.seed = c.run.seed;
-  return r;
-}
 
 }  // namespace
 
@@ -62,7 +53,7 @@ Packing Simulation::make_packing(const Case& c) {
   // starts inside the contact range delta_rs: an initial overlap of even 1 nm gives a contact
   // force 10^3-10^4 times the drag scale and a violent start. The counts stay those of the
   // true radii (the inflated shares and phi are chosen so that they round to the same N_i).
-  const PackingRequest base = request_for(c);
+  const PackingRequest base = packing_request(c);
   const std::vector<std::size_t> counts = species_counts(base);
   double a_min = 1e300;
   for (double a : base.radii) a_min = std::min(a_min, a);
