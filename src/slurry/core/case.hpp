@@ -37,6 +37,7 @@ struct Case {
     double bg_D = 2.5;  // Eq. (42)
     double bg_F = 7.6;  // Eq. (42)
     bool stokes_torque = false;  // Eq. (25), off as in the paper
+    int void_fraction_relaxation = 10;  // couplings over which void-fraction changes are applied
   } fluid;
   struct Particles {
     double volume_fraction = 0.55;

@@ -196,6 +196,14 @@ const std::vector<Param>& schema() {
     p.push_back({"fluid", "stokes_torque", "", "true/false", "Stokes torque of Eq. (25) (off in the paper)",
                  [](Case& c, const toml::node& n, const std::string& k) { c.fluid.stokes_torque = read_bool(n, k); },
                  [](const Case& c) { return boolstr(c.fluid.stokes_torque); }});
+    p.push_back({"fluid", "void_fraction_relaxation", "", "integer 1..1000",
+                 "resolved fluid: couplings over which a change of the divided void fraction is applied (1 = none, as in the paper; see docs/physics.md)",
+                 [](Case& c, const toml::node& n, const std::string& k) {
+                   auto v = read_integer(n, k);
+                   if (v < 1 || v > 1000) throw InputError(k, std::to_string(v), "expected an integer from 1 to 1000");
+                   c.fluid.void_fraction_relaxation = static_cast<int>(v);
+                 },
+                 [](const Case& c) { return std::to_string(c.fluid.void_fraction_relaxation); }});
     // [particles]
     p.push_back(NUM("particles", "volume_fraction", Dimensionless, "0 < phi < 0.74", "solid volume fraction phi of the box", particles.volume_fraction));
     p.push_back({"particles", "radii", "m", "1 or 2 lengths > 0", "radius of each species, e.g. [\"5 um\", \"7 um\"]",

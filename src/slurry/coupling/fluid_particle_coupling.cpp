@@ -116,6 +116,14 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     if (eps < params_.min_void_fraction) ++clamped_;
     eps_[c] = std::max(eps, params_.min_void_fraction);
   }
+  if (params_.void_fraction_relaxation > 1) {
+    if (eps_filtered_.size() != nc) eps_filtered_ = eps_;  // the first coupling starts unfiltered
+    const double w = 1.0 / params_.void_fraction_relaxation;
+    for (std::size_t c = 0; c < nc; ++c) {
+      eps_filtered_[c] += w * (eps_[c] - eps_filtered_[c]);
+      eps_[c] = eps_filtered_[c];
+    }
+  }
 
   // 3. Solid velocity per cell, Eq. (21), weighted by the particle volume in the cell. A cell
   //    without solid gets the fluid's own velocity: <u>_p is undefined there, and the solver

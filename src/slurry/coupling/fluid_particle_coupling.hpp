@@ -44,6 +44,11 @@ struct CouplingParams {
   // fluid (and the drag closure) with eps = min_void_fraction (CFDEM's alphaMin). The solid
   // volume per cell itself is never clamped; clamped_cells() reports how many cells were.
   double min_void_fraction = 0.1;
+  // Relaxation of the void fraction handed to the fluid and the drag closure: each coupling moves
+  // it 1/void_fraction_relaxation of the way to the divided approach's value (1 = no filter).
+  // A slurry addition, not in the paper: it spreads the V_p/29 jumps of the divided approach over
+  // several fluid steps (docs/physics.md, Deviations 14).
+  int void_fraction_relaxation = 1;
 };
 
 // The momentum handed over at the last to_fluid (N).
@@ -96,6 +101,7 @@ class FluidParticleCoupling {
   void follow_ids(const ParticleSet& p);
   void sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation);
 
+  std::vector<double> eps_filtered_;  // the relaxed void fraction (void_fraction_relaxation > 1)
   FluidGrid grid_;
   double rho_, eta_;
   CouplingParams params_;

@@ -135,9 +135,10 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
   }
   resolved_ = c.fluid.model == "resolved";
   if (resolved_) {
-    std::cerr << "slurry: WARNING: fluid.model = \"resolved\" is experimental in this version: the divided "
-                 "void fraction moves V_p/29 between cells at once, and the pressure answering it gives "
-                 "buoyancy spikes that can make the run unstable (docs/physics.md, Deviations 14)\n";
+    if (c.fluid.void_fraction_relaxation <= 1)
+      std::cerr << "slurry: WARNING: fluid.void_fraction_relaxation = 1: the divided void fraction moves V_p/29 "
+                   "between cells at once, and the pressure answering it gives buoyancy spikes that made "
+                   "coupled runs unstable (docs/physics.md, Deviations 14)\n";
     // fluid.model = "resolved": the VANS solver on the case's grid, driven by the top wall,
     // started from the simple-shear profile; the particles start at the fluid's velocity.
     FluidParams fp;
@@ -151,7 +152,9 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
     fp.bg_F = c.fluid.bg_F;
     fluid_ = std::make_unique<FluidSolver>(fp);
     fluid_->initialise_simple_shear();
-    coupling_ = std::make_unique<FluidParticleCoupling>(fluid_->grid(), fp, CouplingParams{});
+    CouplingParams cp;
+    cp.void_fraction_relaxation = c.fluid.void_fraction_relaxation;
+    coupling_ = std::make_unique<FluidParticleCoupling>(fluid_->grid(), fp, cp);
   }
   rebuild_neighbors();
   if (resolved_) coupling_->to_fluid(p_, *fluid_);
