@@ -39,7 +39,13 @@ void add_run_command(CLI::App& app) {
         "{}: phi = {:.3f}, shear rate = {:.4g} 1/s, {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n",
         c.run.name, c.particles.volume_fraction, c.nominal_shear_rate(), r.n_particles, r.steps, r.wall_seconds,
         r.particle_steps_per_second);
-    std::cout << fmt::format("relative viscosity eta_r = {:.4g} +- {:.2g}\n", r.eta_r, r.eta_r_err);
+    if (r.eta_r_err > 0)
+      std::cout << fmt::format("relative viscosity eta_r = {:.4g} +- {:.2g}\n", r.eta_r, r.eta_r_err);
+    else
+      std::cout << fmt::format("relative viscosity eta_r = {:.4g} (no error bar: fewer than 4 samples averaged)\n", r.eta_r);
+    const double per_strain = r.wall_seconds / c.run.strain;
+    std::cout << fmt::format("  wall time per unit strain {:.3g} s: 50 strains would take {:.3g} h at this speed\n",
+                             per_strain, 50 * per_strain / 3600);
     std::cout << fmt::format("  contributions: fluid (Batchelor-Green) {:.4g}, contact {:.4g}, repulsion {:.4g}, "
                              "lubrication {:.4g}\n",
                              r.fluid, r.contact, r.repulsion, r.lubrication);
