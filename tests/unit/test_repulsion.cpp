@@ -47,3 +47,26 @@ TEST(Repulsion, PairLoopGivesEquationThirtyFive) {
     EXPECT_NEAR(p.fz[r] + p.fz[s], 0.0, 1e-25);
   }
 }
+
+TEST(Repulsion, ForceWeightedMeanGapEquationSixtyOne) {
+  // Two pairs at rest at gaps 30 and 90 nm: h-bar = sum h |f| / sum |f| (Eq. 61).
+  Case c = slurry::test::dry_case();
+  c.particles.friction = 0;
+  c.repulsion.enabled = true;
+  c.repulsion.force = 1e-9;
+  c.repulsion.debye_length = 40e-9;
+  const double a = 5e-6;
+  const Vec3 k{1, 0, 0};
+  Simulation sim = slurry::test::make_sim(
+      c, {Body{{15e-6, 15e-6, 20e-6}, {}, {}, 0}, Body{Vec3{15e-6, 15e-6, 20e-6} + (2 * a + 30e-9) * k, {}, {}, 0},
+          Body{{15e-6, 45e-6, 40e-6}, {}, {}, 0}, Body{Vec3{15e-6, 45e-6, 40e-6} + (2 * a + 90e-9) * k, {}, {}, 0}});
+  const StressSample s = sim.step_sampled();
+  const auto rp = RepulsionParameters::make(1e-9, 40e-9, 2 * c.particles.asperities[0], 1e-4);
+  const double f1 = repulsive_force(rp, 30e-9), f2 = repulsive_force(rp, 90e-9);
+  const double expected = (30e-9 * f1 + 90e-9 * f2) / (f1 + f2);
+  EXPECT_NEAR(s.hbar_num / s.hbar_den, expected, 1e-6 * expected);
+  // Both pairs land in the histogram, once each.
+  double n = 0;
+  for (double v : s.separation_count) n += v;
+  EXPECT_EQ(n, 2.0);
+}

@@ -43,13 +43,14 @@ void add_run_command(CLI::App& app) {
       std::cout << fmt::format("relative viscosity eta_r = {:.4g} +- {:.2g}\n", r.eta_r, r.eta_r_err);
     else
       std::cout << fmt::format("relative viscosity eta_r = {:.4g} (no error bar: fewer than 4 samples averaged)\n", r.eta_r);
-    const double per_strain = r.wall_seconds / c.run.strain;
-    std::cout << fmt::format("  wall time per unit strain {:.3g} s: 50 strains would take {:.3g} h at this speed\n",
-                             per_strain, 50 * per_strain / 3600);
+
     std::cout << fmt::format("  contributions: fluid (Batchelor-Green) {:.4g}, contact {:.4g}, repulsion {:.4g}, "
                              "lubrication {:.4g}\n",
                              r.fluid, r.contact, r.repulsion, r.lubrication);
     std::cout << fmt::format("  from the top-wall stress: {:.4g}\n", r.eta_r_wall);
+    const double per_strain = r.wall_seconds / c.run.strain;
+    std::cout << fmt::format("  wall time per unit strain {:.3g} s: 50 strains would take {:.3g} h at this speed\n",
+                             per_strain, 50 * per_strain / 3600);
     std::cout << "results in " << ro.out.string() << "/ (summary.json, timeseries.csv, profiles.csv, case.toml)\n";
   });
 }

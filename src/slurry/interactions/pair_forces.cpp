@@ -43,7 +43,10 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
     PairTally local;
     if constexpr (kTally) {
       if (tally->bins > 0) local.resize_bins(tally->bins, tally->bin_height);
+      local.separation_range = tally->separation_range;
     }
+    const double sep_scale =
+        kTally && local.separation_range > 0 ? PairTally::kSeparationBins / local.separation_range : 0.0;
     const int nbins = kTally ? local.bins : 0;
     const double Lz = box.L.z;
 #pragma omp for schedule(dynamic, 256)
@@ -105,6 +108,16 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           if constexpr (kTally) {
             repulsion_f = fi;
             add_virial(local.virial[kRepulsion], d, fi);
+            const double fm = norm(fi);
+            local.hbar_num += h * fm;  // Eq. (61)
+            local.hbar_den += fm;
+            if (sep_scale > 0 && h >= 0) {
+              const int b = static_cast<int>(h * sep_scale);
+              if (b < PairTally::kSeparationBins) {
+                local.separation_count[b] += 1.0;
+                local.separation_force[b] += fm;
+              }
+            }
           }
         }
         if (c.lubrication && h < c.lub_h_max) {

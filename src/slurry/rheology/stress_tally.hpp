@@ -23,6 +23,13 @@ struct PairTally {
   std::array<Tensor3, kPairContributions> virial{};  // not yet divided by V
   long contacts = 0;                                 // pairs with h < delta_rs
   double max_overlap = 0;                            // relative to the smaller radius
+  // Separation statistics of the repulsive pairs (Eq. 61): sum h |f^i| and sum |f^i|, and a
+  // histogram of the surface gap h over [0, separation_range): counts and |f^i|-weights.
+  static constexpr int kSeparationBins = 100;
+  double hbar_num = 0, hbar_den = 0;
+  double separation_range = 0;  // set by the caller; 0 = no histogram
+  std::array<double, kSeparationBins> separation_count{}, separation_force{};
+
   // Optional z-profile of the shear virial d_z f_x by contribution, each pair counted in the
   // z-bin of its midpoint: bin_shear[b * kPairContributions + c]. Sized by the caller (bins > 0).
   int bins = 0;
@@ -40,6 +47,12 @@ struct PairTally {
     contacts += o.contacts;
     if (o.max_overlap > max_overlap) max_overlap = o.max_overlap;
     for (std::size_t k = 0; k < o.bin_shear.size() && k < bin_shear.size(); ++k) bin_shear[k] += o.bin_shear[k];
+    hbar_num += o.hbar_num;
+    hbar_den += o.hbar_den;
+    for (int k = 0; k < kSeparationBins; ++k) {
+      separation_count[k] += o.separation_count[k];
+      separation_force[k] += o.separation_force[k];
+    }
     return *this;
   }
 };

@@ -95,6 +95,9 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
                              sim.particles().size(), total_steps, dt, c.run.strain, threads);
 
   long samples_written = 0;
+  // Separation statistics over the averaging window (Eq. 61 and the histogram of Fig. 6a).
+  double hbar_num = 0, hbar_den = 0, separation_range = 0;
+  std::vector<double> sep_count, sep_force;
   try {
   for (long s = 1; s <= total_steps; ++s) {
     if (s % sample_every == 0 || s == total_steps) {
@@ -124,6 +127,15 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
         w_wall.push_back(v.wall);
         profile.add_sample(sim.particles());
         profile.add_stress(smp.bin_shear);
+        hbar_num += smp.hbar_num;
+        hbar_den += smp.hbar_den;
+        separation_range = smp.separation_range;
+        sep_count.resize(smp.separation_count.size(), 0.0);
+        sep_force.resize(smp.separation_force.size(), 0.0);
+        for (std::size_t k = 0; k < sep_count.size(); ++k) {
+          sep_count[k] += smp.separation_count[k];
+          sep_force[k] += smp.separation_force[k];
+        }
       }
     } else {
       sim.step();
@@ -173,7 +185,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   j["phi"] = c.particles.volume_fraction;
   j["shear_rate"] = gd;
   j["rate_ratio"] = scales.rate_ratio > 0 ? nlohmann::json(scales.rate_ratio) : nlohmann::json(nullptr);
-  j["h_bar"] = nullptr;  // separation statistics (Eq. 61): not measured by this version
+  // Eq. (61): force-weighted mean surface gap of the repulsive pairs over the averaging window.
+  j["h_bar"] = hbar_den > 0 ? nlohmann::json(hbar_num / hbar_den) : nlohmann::json(nullptr);
   j["n_particles"] = r.n_particles;
   j["n_per_species"] = scales.n_per_species;
   j["steps"] = total_steps;
@@ -203,6 +216,16 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   }
   write_file_atomically(opt.out / "timeseries.csv", timeseries);
   if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd));
+  if (!sep_count.empty() && separation_range > 0) {
+    // separations.csv: the gaps of the repulsive pairs, h (bin centre, m), the mean number of
+    // pairs per sample in the bin, and the mean |f^i| (N) per sample in the bin.
+    std::string sep = "h,pairs_per_sample,repulsive_force_per_sample\n";
+    const double dh = separation_range / static_cast<double>(sep_count.size());
+    const double ns = static_cast<double>(std::max<std::size_t>(1, w_total.size()));
+    for (std::size_t k = 0; k < sep_count.size(); ++k)
+      sep += fmt::format("{:.6g},{:.6g},{:.6g}\n", (static_cast<double>(k) + 0.5) * dh, sep_count[k] / ns, sep_force[k] / ns);
+    write_file_atomically(opt.out / "separations.csv", sep);
+  }
   write_file_atomically(opt.out / "summary.json", j.dump(2) + "\n");
   return r;
 }

@@ -308,6 +308,11 @@ std::vector<int> Simulation::contact_counts() const {
 StressSample Simulation::step_sampled() {
   PairTally pt;
   pt.resize_bins(profile_bins_, box_.L.z / profile_bins_);
+  double range = 0;  // the histogram spans the largest repulsion range
+  for (const auto& row : model_.pair)
+    for (const auto& k : row)
+      if (k.repulsion) range = std::max(range, k.rep.h_cut);
+  pt.separation_range = range;
   WallTally wt;
   advance(&pt, &wt);
   StressSample s;
@@ -333,6 +338,11 @@ StressSample Simulation::step_sampled() {
   s.contacts_per_particle = p_.size() ? 2.0 * static_cast<double>(pt.contacts) / static_cast<double>(p_.size()) : 0.0;
   s.wall_contacts = wt.contacts;
   s.max_overlap = pt.max_overlap;
+  s.hbar_num = pt.hbar_num;
+  s.hbar_den = pt.hbar_den;
+  s.separation_range = range;
+  s.separation_count.assign(pt.separation_count.begin(), pt.separation_count.end());
+  s.separation_force.assign(pt.separation_force.begin(), pt.separation_force.end());
   double ke = 0;
   for (std::size_t i = 0; i < p_.size(); ++i) {
     const double ux = p_.vx[i] - flow_.velocity_x(p_.z[i]);

@@ -36,6 +36,10 @@ struct StressSample {
   double max_overlap = 0;                           // relative to the smaller radius
   // Pair shear stress sigma_zx per z-bin and contribution (Pa): bin_shear[b * 3 + c].
   std::vector<double> bin_shear;
+  // Eq. (61) sums over the repulsive pairs, and the histogram of their gaps over
+  // [0, separation_range) (PairTally::kSeparationBins bins): counts and |f^i| weights.
+  double hbar_num = 0, hbar_den = 0, separation_range = 0;
+  std::vector<double> separation_count, separation_force;
 
   double shear(Contribution c) const { return sigma[c](2, 0); }  // x-force across z-planes
 };
