@@ -28,8 +28,6 @@ double growth(double dt_factor, bool free_pair) {
   ParticleSet p;
   p.resize(free_pair ? 2 : 1);
   for (std::size_t i = 0; i < p.size(); ++i) p.inv_mass[i] = 1.0 / m;
-  Box box;
-  box.set_size({1, 1, 1});
   const double x0 = 1e-9;  // initial relative overlap
   p.x[0] = 0.5 + x0 / (free_pair ? 2 : 1);
   if (free_pair) p.x[1] = 0.5 - x0 / 2;
@@ -45,11 +43,11 @@ double growth(double dt_factor, bool free_pair) {
   double peak = 0;
   const int steps = 4000;
   for (int s = 0; s < steps; ++s) {
-    half_kick(p, dt);
-    drift(p, box, dt);
+    kick_drift(p, dt, p.x, p.y, p.z);  // half kick and drift (the displacement it returns is unused)
     forces();
     half_kick(p, dt);
     const double xr = p.x[0] - (free_pair ? p.x[1] : 0.5);
+    if (!std::isfinite(xr)) return HUGE_VAL;  // grew without bound: unstable
     if (s >= steps - 200) peak = std::max(peak, std::abs(xr));
   }
   return peak / x0;

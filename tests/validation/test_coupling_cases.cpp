@@ -107,8 +107,8 @@ struct MiniLoop {
   }
   void advance(long n) {
     for (long s = 0; s < n; ++s) {
-      half_kick(p, dt);
-      drift(p, box, dt);
+      kick_drift(p, dt, p.x, p.y, p.z);  // half kick and drift
+      wrap_into_box(p, box);
       if (++step % interval == 0) {
         coupling.to_fluid(p, fluid);
         fluid.step(dt * interval);

@@ -68,22 +68,4 @@ inline void wrap_into_box(ParticleSet& p, const Box& box) {
   }
 }
 
-// x += dt v, then back into the primary box (Lees-Edwards crossings change v_x).
-inline void drift(ParticleSet& p, const Box& box, double dt) {
-  const std::size_t n = p.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
-    double dvx;
-    double x = p.x[i], y = p.y[i], z = p.z[i];
-    box.wrap(x, y, z, dvx);
-    p.x[i] = x;
-    p.y[i] = y;
-    p.z[i] = z;
-    p.vx[i] += dvx;
-  }
-}
-
 }  // namespace slurry
