@@ -103,9 +103,19 @@ std::vector<BenchSystem> standard_systems(std::size_t n) {
                              "gamma-dot/gamma-dot* = 1), prescribed flow",
                              d),
                  true, "", suspension_case(d, n), {10000, 5000}, {200, 300}});
-  BenchSystem cfd{"cfd-dem", "resolved CFD-DEM on a reduced Table I cell", false,
-                  "the resolved fluid-particle coupling is not wired yet", base_case(n), {}, {}};
-  v.push_back(cfd);
+  // (d) The resolved model on a reduced Table I cell: Table I's x-y section, grid spacing and
+  // shear rate, a quarter of its height (0.23 x 0.23 x 0.25 mm, 7 x 7 x 8 cells, ~9,500
+  // particles); --particles does not scale it.
+  Case cfd = Case{};
+  cfd.run.name = "cfd-dem";
+  cfd.domain.size = {0.23e-3, 0.23e-3, 0.25e-3};
+  cfd.domain.cells = {7, 7, 8};
+  cfd.domain.shear_rate = 500.0;
+  cfd.fluid.model = "resolved";
+  cfd.lubrication.enabled = true;
+  validate_case(cfd);
+  v.push_back({"cfd-dem", "resolved CFD-DEM on a reduced Table I cell (0.23 x 0.23 x 0.25 mm, 7 x 7 x 8 cells)", true,
+               "", cfd, {2000, 2000}, {100, 200}});
   return v;
 }
 
