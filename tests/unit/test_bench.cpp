@@ -75,7 +75,8 @@ TEST(BenchSystems, LubricationCutoffsMatchTheLammpsTwin) {
   EXPECT_NO_THROW(bench::suspension_case(0.05));
   const auto all = bench::standard_systems();
   ASSERT_EQ(all.size(), 5u);
-  EXPECT_FALSE(all.back().available);  // cfd-dem: not wired yet
+  EXPECT_TRUE(all.back().available);  // cfd-dem: the resolved model
+  EXPECT_EQ(all.back().c.fluid.model, "resolved");
 }
 
 TEST(BenchCommand, JsonHasTheRequiredKeys) {
@@ -95,11 +96,12 @@ TEST(BenchCommand, JsonHasTheRequiredKeys) {
     EXPECT_TRUE(j["split"].contains(k)) << k;
 }
 
-TEST(BenchCommand, UnavailableSystemIsSaidSoAndUnknownNameRefused) {
-  const Output o = run_binary("bench cfd-dem --json");
-  ASSERT_EQ(o.status, 0);
+TEST(BenchCommand, CfdDemRunsAndUnknownNameRefused) {
+  const Output o = run_binary("bench cfd-dem --json --steps 10 --pre-steps 0 --threads 1");
+  ASSERT_EQ(o.status, 0) << o.out;
   const nlohmann::json j = nlohmann::json::parse(o.out);
-  EXPECT_FALSE(j["available"].get<bool>());
+  EXPECT_TRUE(j["available"].get<bool>());
+  EXPECT_GT(j["particle_steps_per_second"].get<double>(), 0.0);
   EXPECT_EQ(run_binary("bench no-such-system").status, 2);
 }
 
