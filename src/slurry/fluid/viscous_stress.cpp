@@ -18,6 +18,19 @@ struct Strides {
 };
 }  // namespace
 
+// Viscosities on the two faces of the control volume of velocity component d at P along
+// direction e: cell-centred values for e == d, edge averages otherwise.
+inline void face_viscosities(const std::vector<double>& mu, std::size_t P, int d, int e, std::size_t sd,
+                             std::size_t se, double& mp, double& mm) {
+  if (e == d) {
+    mp = mu[P];
+    mm = mu[P - sd];
+  } else {
+    mp = edge_average(mu, P, sd, se);
+    mm = edge_average(mu, P - se, sd, se);
+  }
+}
+
 void implicit_viscous_term(const FluidGrid& g, int d, const std::vector<double>& mu,
                            const std::vector<double>& u, std::vector<double>& out) {
   const Strides st(g);
@@ -27,13 +40,7 @@ void implicit_viscous_term(const FluidGrid& g, int d, const std::vector<double>&
     for (int e = 0; e < 3; ++e) {
       const std::size_t se = st.s[e];
       double mp, mm;
-      if (e == d) {
-        mp = mu[P];
-        mm = mu[P - sd];
-      } else {
-        mp = edge_average(mu, P, sd, se);
-        mm = edge_average(mu, P - se, sd, se);
-      }
+      face_viscosities(mu, P, d, e, sd, se, mp, mm);
       L += st.ih2[e] * (mp * (u[P + se] - u[P]) - mm * (u[P] - u[P - se]));
     }
     out[P] = L;
@@ -89,13 +96,7 @@ void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<doub
     for (int e = 0; e < 3; ++e) {
       const std::size_t se = st.s[e];
       double mp, mm;
-      if (e == d) {
-        mp = mu[P];
-        mm = mu[P - sd];
-      } else {
-        mp = edge_average(mu, P, sd, se);
-        mm = edge_average(mu, P - se, sd, se);
-      }
+      face_viscosities(mu, P, d, e, sd, se, mp, mm);
       // Mirrored ghost of a tangential component: the wall-side coefficient counts twice.
       if (e == 2 && d < 2) {
         if (k == 0) mm *= 2.0;

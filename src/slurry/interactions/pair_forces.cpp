@@ -19,6 +19,15 @@ inline void add_virial(Tensor3& t, const Vec3& d, const Vec3& f) {
     for (int j = 0; j < 3; ++j) t(i, j) += dv[i] * fv[j];
 }
 
+// A pair that is not in contact (any more): its tangential spring resets (Eq. 28's delta^t is
+// incremental from the start of each contact).
+inline void release_history(NeighborList& list, std::uint32_t q) {
+  if (list.touching[q]) {
+    list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
+    list.touching[q] = 0;
+  }
+}
+
 // The hot loop. kTally: accumulate stresses (sampling steps only, so other steps stay lean).
 template <bool kTally>
 void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
@@ -65,10 +74,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         const double as = p.radius[j];
         const double reach_dist = ar + as + c.reach;
         if (dist2 >= reach_dist * reach_dist) {
-          if (list.touching[q]) {  // separated since the last step: the history resets
-            list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
-            list.touching[q] = 0;
-          }
+          release_history(list, q);
           continue;
         }
         const double dist = std::sqrt(dist2);
@@ -97,10 +103,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
             local.max_overlap = std::max(local.max_overlap, (c.contact_gap - h) / std::min(ar, as));
           }
         } else {
-          if (list.touching[q]) {  // history resets on separation
-            list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
-            list.touching[q] = 0;
-          }
+          release_history(list, q);
         }
         if (c.repulsion && h < c.rep.h_cut) {
           const Vec3 fi = -repulsive_force(c.rep, h) * k;  // Eq. (35): pushes r away from s
