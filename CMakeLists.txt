@@ -22,6 +22,10 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+# Checkpoints (io/hdf5_file.*): the C API of Debian's libhdf5-dev (serial). FindHDF5 test-compiles
+# a C program, hence the C language.
+enable_language(C)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_library(slurry_warnings INTERFACE)
 target_compile_options(slurry_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -45,6 +49,7 @@ add_library(slurry_lib STATIC ${SLURRY_SOURCES})
 target_include_directories(slurry_lib PUBLIC src)
 target_link_libraries(slurry_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
                       tomlplusplus::tomlplusplus CLI11::CLI11 PRIVATE slurry_warnings)
+target_link_libraries(slurry_lib PUBLIC HDF5::HDF5)
 target_compile_definitions(slurry_lib PUBLIC SLURRY_VERSION="${PROJECT_VERSION}")
 
 add_executable(slurry src/slurry/app/main.cpp)

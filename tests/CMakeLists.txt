@@ -14,7 +14,8 @@ function(slurry_add_test_dir dir label)
     target_compile_definitions(${target} PRIVATE SLURRY_BINARY="$<TARGET_FILE:slurry>"
                                SLURRY_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${target} slurry)
-    gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    # Names "<target>.<Suite>.<Test>", so that `ctest -R <module>` selects a module's tests.
+    gtest_discover_tests(${target} TEST_PREFIX "${target}." PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
 

@@ -55,6 +55,21 @@ TEST(CaseFile, ErrorsNameKeyValueAndAllowed) {
   }
 }
 
+// Issue 5: the paper's two-way coupled model is the default, for case files and the demo; the
+// Lees-Edwards box (no wall to drive a resolved fluid) asks for the prescribed flow by name.
+TEST(CaseFile, ResolvedFluidIsTheDefaultAndLeesEdwardsNamesTheFix) {
+  EXPECT_EQ(Case{}.fluid.model, "resolved");
+  EXPECT_EQ(default_case().fluid.model, "resolved");
+  try {
+    apply_overrides(Case{}, {"domain.boundary=lees-edwards"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "fluid.model");
+    EXPECT_NE(std::string(e.what()).find("fluid.model = \"prescribed\""), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(apply_overrides(Case{}, {"domain.boundary=lees-edwards", "fluid.model=prescribed"}));
+}
+
 namespace {
 
 struct Outcome {

@@ -15,6 +15,7 @@
 #include "slurry/coupling/fluid_stress_sampling.hpp"
 #include "slurry/coupling/void_fraction.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/particles/integrator.hpp"
 
 namespace slurry {
 namespace {
@@ -232,6 +233,51 @@ TEST(DividedVoidFraction, PointsBeyondAWallGiveTheirShareToTheCentreCell) {
   EXPECT_NEAR(psi[g.packed_index(0, 1, 2)] * vc / vp, 23.0 / 29.0, 1e-14);
 }
 
+TEST(DividedVoidFraction, SharesEqualPointByPointBinning) {
+  // divided_shares finds the cells per axis (a fast path for the coupling); it must give exactly
+  // the shares of binning the 29 points one by one with containing_cell (same cells, same order,
+  // same fractions): random particles, small and larger than a cell, across periodic faces, on
+  // cell faces, touching and beyond the walls.
+  const FluidGrid g({60e-6, 45e-6, 90e-6}, {3, 3, 4});
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> ux(-70e-6, 130e-6), uy(-50e-6, 100e-6), uz(-5e-6, 95e-6);
+  const double radii[] = {2e-6, 7e-6, 14e-6, 25e-6};
+  int checked = 0;
+  for (int t = 0; t < 4000; ++t) {
+    const double R = radii[t % 4];
+    Vec3 x{ux(rng), uy(rng), uz(rng)};
+    if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
+    if (t % 11 == 0) x.z = 0.0;
+    if (t % 13 == 0) x.z = 90e-6;
+    std::vector<CellShare> fast;
+    divided_shares(g, x, R, fast);
+    // Reference: the definition, point by point.
+    const double Lz = g.length(2);
+    const Vec3 centre{x.x, x.y, std::clamp(x.z, 0.0, Lz)};
+    const auto centre_cell = static_cast<std::uint32_t>(containing_cell(g, centre));
+    std::vector<std::uint32_t> cells;
+    std::vector<int> counts;
+    for (const Vec3& o : divided_points(R)) {
+      const Vec3 q = centre + o;
+      const auto c = (q.z < 0.0 || q.z > Lz) ? centre_cell : static_cast<std::uint32_t>(containing_cell(g, q));
+      const auto it = std::find(cells.begin(), cells.end(), c);
+      if (it == cells.end()) {
+        cells.push_back(c);
+        counts.push_back(1);
+      } else {
+        ++counts[static_cast<std::size_t>(it - cells.begin())];
+      }
+    }
+    ASSERT_EQ(fast.size(), cells.size()) << t;
+    for (std::size_t m = 0; m < cells.size(); ++m) {
+      EXPECT_EQ(fast[m].cell, cells[m]) << t;
+      EXPECT_EQ(fast[m].fraction, static_cast<double>(counts[m]) / kDividedPoints) << t;
+    }
+    ++checked;
+  }
+  EXPECT_EQ(checked, 4000);
+}
+
 TEST(DividedVoidFraction, RandomBedMeanEqualsTheBoxVolumeFraction) {
   // A uniform random (overlapping) bed, centres in [a, Lz - a]: the cell mean equals the box phi
   // (conservation), and the interior cells, far from the depleted wall layers, average to the
@@ -445,6 +491,46 @@ TEST(CouplingExchange, ReSortingParticlesBetweenCouplingsChangesNothing) {
   ca.to_fluid(p, fa);
   cb.to_fluid(rq, fb);
   EXPECT_LT(norm(ca.last_exchange().particle_drag - cb.last_exchange().particle_drag), 1e-15 * norm(ta));
+}
+
+TEST(CouplingExchange, SharesKeptBetweenCouplingsEqualRecomputedShares) {
+  // to_fluid keeps a particle's shares while it cannot have moved a point across a face
+  // (divided_shares_slack); they must equal the shares computed afresh, coupling after coupling,
+  // with particles moving slowly (rows kept), fast (rows recomputed), wrapped and re-sorted.
+  const Vec3 L{120e-6, 90e-6, 150e-6};
+  FluidSolver fluid(small_fluid({4, 3, 5}, L, {0.01, 0, 0}));
+  fluid.initialise_simple_shear();
+  ParticleSet p = random_suspension(L, 200, 11, 1e-3);
+  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> step(0.0, 1.0);
+  const Box box = [&] {
+    Box b;
+    b.set_size(L);
+    return b;
+  }();
+  for (int k = 0; k < 40; ++k) {
+    const double scale = k % 5 == 4 ? 3e-6 : 3e-8;  // mostly slow, sometimes a jump
+    for (std::size_t r = 0; r < p.size(); ++r) {
+      p.x[r] += scale * step(rng);
+      p.y[r] += scale * step(rng);
+      p.z[r] = std::clamp(p.z[r] + scale * step(rng), p.radius[r], L.z - p.radius[r]);
+    }
+    wrap_into_box(p, box);
+    if (k % 7 == 3) {  // re-sort, as a neighbour rebuild does
+      for (auto* v : p.double_arrays()) std::reverse(v->begin(), v->end());
+      std::reverse(p.id.begin(), p.id.end());
+      std::reverse(p.species.begin(), p.species.end());
+    }
+    c.to_fluid(p, fluid);
+    ParticleCellShares fresh;
+    compute_shares(fluid.grid(), p.x, p.y, p.z, p.radius, fresh);
+    ASSERT_EQ(c.shares().offset, fresh.offset) << k;
+    for (std::size_t m = 0; m < fresh.share.size(); ++m) {
+      ASSERT_EQ(c.shares().share[m].cell, fresh.share[m].cell) << k;
+      ASSERT_EQ(c.shares().share[m].fraction, fresh.share[m].fraction) << k;
+    }
+  }
 }
 
 TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {

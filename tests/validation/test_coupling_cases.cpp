@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "slurry/coupling/fluid_particle_coupling.hpp"
+#include "slurry/coupling/frozen_bed.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
 #include "slurry/domain/box.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
@@ -282,123 +283,30 @@ TEST(CouplingSettling, HinderedSettlingFollowsTheClosureVoidageLaw) {
 // --- 4. Shear flow through a motionless random bed, Eqs. (59)-(60), Fig. 3 --------------------
 //
 // Frozen particles (zero velocity), divided-approach eps on 10 um cells as in the paper, Di Felice
-// drag per cell, the top wall moving at U. Reference: Eq. (59) with the Brinkman length of the
-// drag actually applied (docs/physics_fluid.md: Eq. (60) with 9/2 -> 4.32, and, for a bidisperse
-// bed, n beta = 4.32 eta eps^-2.7 sum_s phi_s / a_s^2), at the bed's phi. Also a 1-D solve with the
-// layer-averaged eps and n beta of the same bed, which separates the effect of the cell-to-cell
-// noise of the divided approach (3-D vs 1-D) from that of the bed's own phi profile (wall
-// depletion, layering; 1-D vs Eq. 59).
-struct BedResult {
-  double node_error_59, node_error_1d, width_3d, width_59, width_1d, phi_bed, xi;
-};
-
-BedResult shear_through_bed(const std::vector<Vec3>& x, const std::vector<double>& a, Vec3 L, double h,
-                            double phi_target, const std::vector<double>& species_phi_over_a2) {
-  const double U = 0.5e-3;
-  const std::array<int, 3> cells{static_cast<int>(std::lround(L.x / h)), static_cast<int>(std::lround(L.y / h)),
-                                 static_cast<int>(std::lround(L.z / h))};
-  FluidSolver fluid(fluid_params(cells, L, {U, 0, 0}));
-  ParticleSet p = make_particles(x, a, 1e3);
-  FluidParticleCoupling coupling(fluid.grid(), fluid.params());
-  // Explicit parts (deferred viscous correction) limit dt to ~ rho h^2 / (12 eta_BG,max): on
-  // 10 um cells with cells up to phi = 0.9 that is ~1 us. The solver's estimate reads the
-  // viscosities of its last step, hence one tiny step first. The bed relaxes at
-  // n beta/(eps rho) >= 1.6e4 /s (phi = 0.1) and across the layer in rho xi^2/eta <= 64 us:
-  // stepping until u changes by < 1e-7 U in 20 steps reaches the steady state.
-  coupling.to_fluid(p, fluid);
-  fluid.step(1e-9);
-  const double dt = 0.5 * fluid.max_stable_time_step();
-  FluidZProfile before = fluid.z_profile();
-  double change = 1;
-  int steps = 0;
-  for (; steps < 4000 && change > 1e-7; ++steps) {
-    coupling.to_fluid(p, fluid);  // beta follows the slip (Re <= 3e-3)
-    fluid.step(dt);
-    if (steps % 20 == 19) {
-      const FluidZProfile now = fluid.z_profile();
-      change = 0;
-      for (std::size_t k = 0; k < now.z.size(); ++k) change = std::max(change, std::abs(now.u_x[k] - before.u_x[k]) / U);
-      before = now;
-    }
-  }
-  EXPECT_LT(change, 1e-7);
-  std::printf("[bed] dt %.3e s, %d steps to the steady state\n", dt, steps);
-  const FluidZProfile prof = fluid.z_profile();
-  // 1-D reference: layer means of eps and n beta of the same bed.
-  const FluidGrid& g = fluid.grid();
-  const int nz = g.nz();
-  std::vector<double> eps1(nz, 0), nb1(nz, 0);
-  for (int k = 0; k < nz; ++k) {
-    for (int j = 0; j < g.ny(); ++j)
-      for (int i = 0; i < g.nx(); ++i) {
-        eps1[k] += coupling.void_fraction()[g.packed_index(i, j, k)];
-        nb1[k] += coupling.drag_coefficient()[g.packed_index(i, j, k)];
-      }
-    eps1[k] /= g.nx() * g.ny();
-    nb1[k] /= g.nx() * g.ny();
-  }
-  FluidSolver f1(fluid_params({1, 1, nz}, L, {U, 0, 0}));
-  f1.set_phase_fields(eps1, nb1, std::vector<Vec3>(nz));
-  for (int s = 0; s < 6; ++s) f1.step(1.0);  // 1-D: implicit steps to the steady state
-  const FluidZProfile prof1 = f1.z_profile();
-
-  // Cell-to-cell spread of phi (the noise of the divided approach on these cells).
-  double sum_phi = 0, sum_phi2 = 0;
-  for (int k = 1; k < nz - 1; ++k)
-    for (int j = 0; j < g.ny(); ++j)
-      for (int i = 0; i < g.nx(); ++i) {
-        const double f = 1 - coupling.void_fraction()[g.packed_index(i, j, k)];
-        sum_phi += f;
-        sum_phi2 += f * f;
-      }
-  const double cells_inner = static_cast<double>((nz - 2) * g.nx() * g.ny());
-  std::printf("[bed] interior cells: mean phi %.4f, sd %.4f\n", sum_phi / cells_inner,
-              std::sqrt(sum_phi2 / cells_inner - std::pow(sum_phi / cells_inner, 2)));
-  double solid = 0;
-  for (double r : a) solid += sphere_volume(r);
-  BedResult res{};
-  res.phi_bed = solid / (L.x * L.y * L.z);
-  (void)phi_target;
-  const double eps = 1 - res.phi_bed;
-  double sum = 0;
-  for (double v : species_phi_over_a2) sum += v;
-  const double nbeta = 4.32 * kEta * std::pow(eps, -2.7) * sum * (res.phi_bed / phi_target);
-  const double xi = brinkman_length(res.phi_bed, kEta, 2.5, 7.6, nbeta);
-  for (int k = 0; k < nz; ++k) {
-    const double ref = brinkman_velocity(prof.z[k], L.z, U, xi);
-    res.node_error_59 = std::max(res.node_error_59, std::abs(prof.u_x[k] - ref) / U);
-    res.node_error_1d = std::max(res.node_error_1d, std::abs(prof.u_x[k] - prof1.u_x[k]) / U);
-    // Flux widths integral(u dz)/U by the midpoint rule over the cells, the same quadrature for all
-    // three (the exact Eq. (59) width xi tanh(Lz/2xi) is printed too).
-    res.width_3d += prof.u_x[k] * h / U;
-    res.width_1d += prof1.u_x[k] * h / U;
-    res.width_59 += ref * h / U;
-  }
-  res.xi = xi;
-  std::printf("[bed] phi %.4f, xi %.3f um: z/um, u/U (3-D), u/U (1-D layer means), Eq. (59), layer phi\n",
-              res.phi_bed, xi * 1e6);
-  for (int k = std::max(0, nz - 5); k < nz; ++k)
-    std::printf("[bed]   %6.1f  %.5f  %.5f  %.5f  %.4f\n", prof.z[k] * 1e6, prof.u_x[k] / U, prof1.u_x[k] / U,
-                brinkman_velocity(prof.z[k], L.z, U, xi) / U, 1 - eps1[k]);
+// drag per cell, the top wall moving at U (coupling/frozen_bed.hpp, shared with `slurry validate
+// porous_medium`). Reference: Eq. (59) with the Brinkman length of the drag actually applied
+// (docs/physics_fluid.md: Eq. (60) with 9/2 -> 4.32). Also a 1-D solve with the layer-averaged eps
+// and n beta of the same bed, which separates the cell-to-cell noise of the divided approach
+// (3-D vs 1-D) from the bed's own phi profile (wall depletion, layering; 1-D vs Eq. 59).
+void print_bed(const FrozenBedResult& r) {
+  std::printf("[bed] dt %.3e s, %d steps to the steady state; interior cells: phi sd %.4f\n", r.time_step, r.steps,
+              r.phi_cell_sd);
+  std::printf("[bed] phi %.4f, xi %.3f um: z/um, u/U (3-D), u/U (1-D layer means), Eq. (59), layer phi\n", r.phi_bed,
+              r.xi * 1e6);
+  for (std::size_t k = r.z.size() > 5 ? r.z.size() - 5 : 0; k < r.z.size(); ++k)
+    std::printf("[bed]   %6.1f  %.5f  %.5f  %.5f  %.4f\n", r.z[k] * 1e6, r.u_x[k] / r.wall_velocity,
+                r.u_x_layers[k] / r.wall_velocity, r.u_x_eq59[k] / r.wall_velocity, r.phi_layer[k]);
   std::printf("[bed] max node error vs Eq. (59) %.4f U, vs 1-D layer means %.4f U; flux width (midpoint) 3-D %.3f um, "
-              "1-D %.3f um, Eq. (59) %.3f um (exact %.3f um); clamped cells %zu of %zu; %zu particles\n",
-              res.node_error_59, res.node_error_1d, res.width_3d * 1e6, res.width_1d * 1e6, res.width_59 * 1e6,
-              xi * std::tanh(L.z / (2 * xi)) * 1e6, coupling.clamped_cells(), g.owned_cells(), p.size());
-  return res;
+              "1-D %.3f um, Eq. (59) %.3f um (exact %.3f um); clamped cells %zu of %zu\n",
+              r.node_error_59, r.node_error_1d, r.width_3d * 1e6, r.width_1d * 1e6, r.width_59 * 1e6,
+              r.width_exact * 1e6, r.clamped_cells, r.cells);
 }
 
 TEST(CouplingPorousMedium, DenseBedPhi055) {
-  const Vec3 L{60e-6, 60e-6, 100e-6};
-  PackingRequest req;
-  req.box = L;
-  req.walls_z = true;
-  req.radii = {5e-6, 7e-6};
-  req.volume_shares = {0.5, 0.5};
-  req.volume_fraction = 0.55;
-  req.seed = 3;
-  const Packing pk = generate_packing(req);
-  const BedResult r = shear_through_bed(pk.position, pk.radius, L, 10e-6, 0.55,
-                                        {0.5 * 0.55 / 25e-12, 0.5 * 0.55 / 49e-12});
+  const FrozenBedResult r = shear_through_frozen_bed(dense_bed({60e-6, 60e-6, 100e-6}, 0.55, 3), 10e-6);
+  print_bed(r);
+  EXPECT_TRUE(r.converged);
+  EXPECT_NEAR(r.phi_bed, 0.55, 0.01);
   // Fig. 3's claim is the width of the boundary layer; see docs/physics_coupling.md for why the
   // node values cannot be expected to match on this grid (xi = 1.7 um < h = 10 um, phi per cell
   // from 0.02 to 0.9). Width by the same quadrature as Eq. (59): within 20 %.
@@ -406,38 +314,11 @@ TEST(CouplingPorousMedium, DenseBedPhi055) {
 }
 
 TEST(CouplingPorousMedium, DiluteBedPhi010) {
-  // Random sequential addition of a 1:1 (by volume) 5/7 um mixture, non-overlapping, inside
-  // the walls.
-  const Vec3 L{100e-6, 100e-6, 150e-6};
-  const double phi = 0.10;
-  std::mt19937_64 rng(23);
-  std::uniform_real_distribution<double> u01(0, 1);
-  std::vector<Vec3> x;
-  std::vector<double> a;
-  const double V = L.x * L.y * L.z;
-  const int n5 = static_cast<int>(std::lround(0.5 * phi * V / sphere_volume(5e-6)));
-  const int n7 = static_cast<int>(std::lround(0.5 * phi * V / sphere_volume(7e-6)));
-  std::vector<double> radii(n7, 7e-6);
-  radii.insert(radii.end(), n5, 5e-6);
-  for (const double r : radii) {
-    for (int attempt = 0; attempt < 100000; ++attempt) {
-      const Vec3 c{L.x * u01(rng), L.y * u01(rng), r + (L.z - 2 * r) * u01(rng)};
-      bool ok = true;
-      for (std::size_t s = 0; s < x.size() && ok; ++s) {
-        Vec3 d = c - x[s];
-        d.x -= L.x * std::nearbyint(d.x / L.x);
-        d.y -= L.y * std::nearbyint(d.y / L.y);
-        ok = norm(d) >= r + a[s];
-      }
-      if (ok) {
-        x.push_back(c);
-        a.push_back(r);
-        break;
-      }
-    }
-  }
-  ASSERT_EQ(x.size(), radii.size());
-  const BedResult r = shear_through_bed(x, a, L, 10e-6, phi, {0.5 * phi / 25e-12, 0.5 * phi / 49e-12});
+  // Random sequential addition of a 1:1 (by volume) 5/7 um mixture, non-overlapping, inside the walls.
+  const FrozenBedResult r = shear_through_frozen_bed(dilute_bed({100e-6, 100e-6, 150e-6}, 0.10, 23), 10e-6);
+  print_bed(r);
+  EXPECT_TRUE(r.converged);
+  EXPECT_NEAR(r.phi_bed, 0.10, 0.005);
   EXPECT_NEAR(r.width_3d / r.width_59, 1.0, 0.2);
 }
 

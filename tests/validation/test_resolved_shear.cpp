@@ -1,5 +1,7 @@
-// The two-way coupled shear cell (fluid.model = "resolved") runs stably: finite stresses, small
-// overlaps, and the fluid follows the walls.
+// The two-way coupled shear cell (fluid.model = "resolved", the default) runs stably: finite
+// stresses, small overlaps; in the steady state the bottom and top walls carry the same mean
+// shear stress (momentum balance) and the fluid-particle exchange of Eq. (19) closes to
+// round-off at every coupling.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,7 +15,8 @@
 using namespace slurry;
 
 TEST(ResolvedShear, DemoCaseRunsStablyWithTheCoupledFluid) {
-  const Case c = apply_overrides(default_case(), {"fluid.model=resolved", "run.strain=1.5", "run.average_from=0.5"});
+  const Case c = apply_overrides(default_case(), {"run.strain=1.5", "run.average_from=0.5"});
+  ASSERT_EQ(c.fluid.model, "resolved");
   RunOptions o;
   o.out = std::filesystem::temp_directory_path() / "slurry_resolved_demo";
   o.progress = false;
@@ -29,4 +32,29 @@ TEST(ResolvedShear, DemoCaseRunsStablyWithTheCoupledFluid) {
   double worst = 0;
   while (std::getline(ts, line)) worst = std::max(worst, std::stod(line.substr(line.rfind(',') + 1)));
   EXPECT_LT(worst, 2e-3);
+}
+
+TEST(ResolvedShear, BottomAndTopWallStressesAgreeAndTheExchangeCloses) {
+  // The demo case as `./run demo` runs it (6 strains, averaged over strains 2-6).
+  const Case c = default_case();
+  RunOptions o;
+  o.out = std::filesystem::temp_directory_path() / "slurry_resolved_walls";
+  o.progress = false;
+  o.threads = 1;
+  run_case(c, o);
+  std::ifstream in(o.out / "summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const double top = j["eta_r_wall"], bottom = j["eta_r_wall_bottom"];
+  const double et = j["eta_r_wall_err"], eb = j["eta_r_wall_bottom_err"];
+  std::printf("[walls] eta_r from the top wall %.4g +- %.2g, bottom wall %.4g +- %.2g, bulk %.4g +- %.2g\n", top, et,
+              bottom, eb, j["eta_r"].get<double>(), j["eta_r_err"].get<double>());
+  // Within two combined standard errors (the block errors are ~5% here).
+  EXPECT_LT(std::abs(top - bottom), 2 * std::hypot(et, eb));
+  // The exchange closes to round-off relative to the force the wall transmits.
+  const double residual = j["momentum_exchange_residual_max"], force = j["wall_shear_force"];
+  std::printf("[walls] max |particle drag + fluid drag| %.3g N, top-wall shear force %.3g N\n", residual, force);
+  EXPECT_LT(residual, 1e-10 * force);
+  // The viscosity field of Eq. (47) exists and is finite.
+  EXPECT_TRUE(j["eta_r_field"].is_number());
+  EXPECT_TRUE(j["eta_r_field_ratio"].is_number());
 }

@@ -13,7 +13,7 @@ using namespace slurry;
 namespace {
 
 RunResult shear(double phi, const std::vector<std::string>& extra, const std::string& tag) {
-  std::vector<std::string> sets = {"particles.volume_fraction=" + std::to_string(phi),
+  std::vector<std::string> sets = {"fluid.model=prescribed", "particles.volume_fraction=" + std::to_string(phi),
                                    "domain.size=[\"50 um\", \"50 um\", \"100 um\"]", "run.strain=3",
                                    "run.average_from=1"};
   sets.insert(sets.end(), extra.begin(), extra.end());

@@ -2,6 +2,8 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <chrono>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -9,6 +11,8 @@
 #include "slurry/analysis/scales.hpp"
 #include "slurry/app/commands.hpp"
 #include "slurry/core/case.hpp"
+#include "slurry/core/parallel.hpp"
+#include "slurry/sim/simulation.hpp"
 
 namespace slurry {
 namespace {
@@ -82,6 +86,45 @@ void print_text(const CaseScales& s, const Case& c) {
     std::cout << "warning: the time step is within 10% of the critical one\n";
 }
 
+// Builds the case (packing, fluid) and times `steps` DEM steps after a warm-up of a tenth of
+// them (at least one coupling interval): the speed a run of this case will have on this machine.
+nlohmann::json measure_throughput(const Case& c, long steps, int threads) {
+  const CaseScales s = compute_scales(c);
+  // The threads `slurry run` would use (or --threads).
+  omp_set_num_threads(threads > 0 ? threads : default_run_threads(s.n_particles, omp_get_num_procs()));
+  const auto t_build = std::chrono::steady_clock::now();
+  Simulation sim(c, Simulation::make_packing(c));
+  const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_build).count();
+  const long warm = std::max<long>(s.coupling_interval, steps / 10);
+  for (long k = 0; k < warm; ++k) sim.step();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < steps; ++k) sim.step();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double n = static_cast<double>(sim.particles().size());
+  const double rate = static_cast<double>(steps) * n / secs;
+  const double per_strain = n / (sim.shear_rate() * sim.time_step()) / rate;  // s per unit strain
+  nlohmann::json j;
+  j["measured_steps"] = steps;
+  j["warmup_steps"] = warm;
+  j["threads"] = omp_get_max_threads();
+  j["setup_seconds"] = build_s;
+  j["particle_steps_per_second"] = rate;
+  j["seconds_per_strain"] = per_strain;
+  j["run_hours"] = per_strain * c.run.strain / 3600;
+  j["hours_for_50_strains"] = per_strain * 50 / 3600;
+  return j;
+}
+
+void print_measurement(const nlohmann::json& j, const Case& c) {
+  const double per_strain = j["seconds_per_strain"];
+  std::cout << fmt::format("measured: {} DEM steps (after {} warm-up) on {} thread(s): {:.3g} particle-steps/s "
+                           "(setup {:.3g} s)\n",
+                           j["measured_steps"].get<long>(), j["warmup_steps"].get<long>(), j["threads"].get<int>(),
+                           j["particle_steps_per_second"].get<double>(), j["setup_seconds"].get<double>());
+  std::cout << fmt::format("projected: {:.3g} s per unit strain; this run ({:g} strains) {:.3g} h; 50 strains {:.3g} h\n",
+                           per_strain, c.run.strain, per_strain * c.run.strain / 3600, per_strain * 50 / 3600);
+}
+
 }  // namespace
 
 void add_check_command(CLI::App& app) {
@@ -89,6 +132,8 @@ void add_check_command(CLI::App& app) {
     std::string file;
     std::vector<std::string> sets;
     bool json = false, force = false;
+    long measure = 0;
+    int threads = 0;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("check", "derived quantities of a case, no simulation");
@@ -96,12 +141,24 @@ void add_check_command(CLI::App& app) {
   cmd->add_option("--set", o->sets, "override a key (repeatable)");
   cmd->add_flag("--json", o->json, "print JSON (stable names, DESIGN.md §1)");
   cmd->add_flag("--force", o->force, "exit 0 even when the time step is above the critical one");
+  cmd->add_option("--measure", o->measure,
+                  "also build the case and time this many DEM steps: the measured particle-steps/s and the "
+                  "projected time of the run and of 50 strains")
+      ->check(CLI::Range(1L, 100000000L));
+  cmd->add_option("--threads", o->threads, "OpenMP threads for --measure (default: as `slurry run`)")->check(CLI::Range(1, 4096));
   cmd->callback([o] {
     const Case c = o->file.empty() ? apply_overrides(default_case(), o->sets) : load_case(o->file, o->sets);
     const CaseScales s = compute_scales(c);
-    if (o->json) std::cout << to_json(s, c).dump(2) << "\n";
-    else print_text(s, c);
+    if (o->json) {
+      nlohmann::json j = to_json(s, c);
+      check_time_step(c, s, o->force);
+      if (o->measure > 0) j["measured"] = measure_throughput(c, o->measure, o->threads);
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    print_text(s, c);
     check_time_step(c, s, o->force);
+    if (o->measure > 0) print_measurement(measure_throughput(c, o->measure, o->threads), c);
   });
 }
 

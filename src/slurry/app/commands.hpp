@@ -10,5 +10,6 @@ void add_validate_command(CLI::App& app);
 void add_keys_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);
 
 }  // namespace slurry

@@ -1,6 +1,7 @@
 // slurry: Eulerian-Lagrangian simulations of dense suspensions (DESIGN.md §1).
 // Exit status: 0 success, 2 bad input (the message names the key, the value and what is
-// allowed), 3 a run that could not go on, 1 anything else.
+// allowed), 3 a run that could not go on, 130/143 a run stopped by SIGINT/SIGTERM (or
+// --stop-after-steps) with a checkpoint to --restart from, 1 anything else.
 #include <CLI/CLI.hpp>
 
 #include <iostream>
@@ -18,6 +19,7 @@ int main(int argc, char** argv) {
   slurry::add_keys_command(app);
   slurry::add_bench_command(app);
   slurry::add_analyze_command(app);
+  slurry::add_sweep_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -29,6 +31,9 @@ int main(int argc, char** argv) {
   } catch (const slurry::RuntimeFailure& e) {
     std::cerr << "slurry: run failed: " << e.what() << "\n";
     return 3;
+  } catch (const slurry::RunInterrupted& e) {
+    std::cerr << "slurry: " << e.what() << "\n";
+    return e.exit_status();
   } catch (const std::exception& e) {
     std::cerr << "slurry: " << e.what() << "\n";
     return 1;

@@ -1,5 +1,7 @@
-// `slurry run [CASE.toml] [--set key=value]... [--threads N] [--out DIR]`
+// `slurry run [CASE.toml] [--set key=value]... [--threads N] [--out DIR] [--restart] [--stop-after-steps N]`
 #include <fmt/format.h>
+
+#include <filesystem>
 
 #include <iostream>
 #include <memory>
@@ -17,7 +19,8 @@ void add_run_command(CLI::App& app) {
     std::vector<std::string> sets;
     int threads = 0;
     std::string out;
-    bool force = false, quiet = false;
+    bool force = false, quiet = false, restart = false;
+    long stop_after_steps = 0;
   };
   auto o = std::make_shared<Opts>();
   auto* cmd = app.add_subcommand("run", "run one case (without CASE: the built-in demo case, about a minute)");
@@ -27,14 +30,32 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--out", o->out, "output folder (default: the case's run.output)");
   cmd->add_flag("--force", o->force, "run even if the time step is above the critical one");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+  cmd->add_flag("--restart", o->restart,
+                "continue the run in the output folder from its checkpoint.h5 (without CASE: with the folder's "
+                "case.toml)");
+  cmd->add_option("--stop-after-steps", o->stop_after_steps,
+                  "stop cleanly after N steps with a checkpoint, as on SIGTERM (exit status 143)")
+      ->check(CLI::PositiveNumber);
   cmd->callback([o] {
-    const Case c = o->file.empty() ? apply_overrides(default_case(), o->sets) : load_case(o->file, o->sets);
+    // --restart without CASE: the case of the run being continued (its resolved case.toml).
+    std::string file = o->file;
+    if (file.empty() && o->restart) {
+      const std::filesystem::path own = std::filesystem::path(o->out.empty() ? default_case().run.output : o->out) / "case.toml";
+      if (std::filesystem::exists(own)) file = own.string();
+    }
+    const Case c = file.empty() ? apply_overrides(default_case(), o->sets) : load_case(file, o->sets);
     RunOptions ro;
     ro.out = o->out.empty() ? c.run.output : o->out;
+    ro.restart = o->restart;
+    ro.stop_after_steps = o->stop_after_steps;
     ro.threads = o->threads;
     ro.force = o->force;
     ro.progress = !o->quiet;
     const RunResult r = run_case(c, ro);
+    if (r.already_complete) {
+      std::cout << fmt::format("{}: already complete ({} steps); results in {}/\n", c.run.name, r.steps, ro.out.string());
+      return;
+    }
     std::cout << fmt::format(
         "{}: phi = {:.3f}, shear rate = {:.4g} 1/s, {} particles, {} steps in {:.1f} s ({:.3g} particle-steps/s)\n",
         c.run.name, c.particles.volume_fraction, c.nominal_shear_rate(), r.n_particles, r.steps, r.wall_seconds,
@@ -51,7 +72,7 @@ void add_run_command(CLI::App& app) {
     const double per_strain = r.wall_seconds / c.run.strain;
     std::cout << fmt::format("  wall time per unit strain {:.3g} s: 50 strains would take {:.3g} h at this speed\n",
                              per_strain, 50 * per_strain / 3600);
-    std::cout << "results in " << ro.out.string() << "/ (summary.json, timeseries.csv, profiles.csv, case.toml)\n";
+    std::cout << "results in " << ro.out.string() << "/ (summary.json, timeseries.csv, profiles.csv, case.toml, checkpoint.h5)\n";
   });
 }
 

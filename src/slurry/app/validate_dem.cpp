@@ -109,7 +109,7 @@ std::vector<std::pair<double, double>> read_profile(const fs::path& f, const std
 // linear in z with slope gamma-dot (least squares over the z-bins).
 std::vector<ValidationResult> lees_edwards(const fs::path& out) {
   const double gd = 3000;
-  shear_run(out, {"domain.boundary=lees-edwards", "particles.volume_fraction=0.45", "lubrication.enabled=false",
+  shear_run(out, {"domain.boundary=lees-edwards", "fluid.model=prescribed", "particles.volume_fraction=0.45", "lubrication.enabled=false",
                   "domain.size=[\"80 um\", \"80 um\", \"100 um\"]", "domain.cells=[1, 1, 10]", "run.strain=6",
                   "run.average_from=1", "domain.shear_rate=3000"});
   const auto prof = read_profile(out / "profiles.csv", "u_x_solid");
@@ -130,7 +130,7 @@ std::vector<ValidationResult> lees_edwards(const fs::path& out) {
 // to 1 + 2.5 phi + 7.6 phi^2 at phi = 0.05, the pair contributions small.
 std::vector<ValidationResult> dilute(const fs::path& out) {
   const double phi = 0.05;
-  const RunResult r = shear_run(out, {"domain.boundary=lees-edwards", "particles.volume_fraction=0.05",
+  const RunResult r = shear_run(out, {"domain.boundary=lees-edwards", "fluid.model=prescribed", "particles.volume_fraction=0.05",
                                       "lubrication.enabled=true", "domain.size=[\"80 um\", \"80 um\", \"80 um\"]",
                                       "domain.cells=[1, 1, 8]", "run.strain=4", "run.average_from=1"});
   const double expected = 1 + 2.5 * phi + 7.6 * phi * phi;

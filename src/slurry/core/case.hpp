@@ -29,7 +29,7 @@ struct Case {
     double shear_rate = 0.0;     // 1/s; alternative to wall_velocity (0 = not given)
   } domain;
   struct Fluid {
-    std::string model = "prescribed";  // "prescribed" (ideal simple shear) or "resolved"
+    std::string model = "resolved";  // "resolved" (VANS, the paper's model), "prescribed" (ideal simple shear) or "none"
     double viscosity = 1e-3;
     double density = 1e3;
     double time_step = 1e-7;
@@ -80,7 +80,8 @@ struct Case {
     double vtk_every = 1.0;       // strain between VTK frames
     bool profiles = true;
     int profile_bins = 0;         // 0 = the fluid grid's z-cells
-    double checkpoint_every = 0;  // strain; 0 = only at the end
+    double checkpoint_every = 1.0;  // strain between checkpoints; 0 = only at the end (and on a signal)
+    std::vector<double> profile_snapshots;  // strains of instantaneous profiles_strain_S.csv (resolved)
   } output;
 
   double nominal_shear_rate() const {

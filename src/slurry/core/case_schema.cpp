@@ -181,8 +181,8 @@ const std::vector<Param>& schema() {
                  [](Case& c, const toml::node& n, const std::string& k) { c.domain.shear_rate = read_number(n, Dimension::Rate, k); },
                  [](const Case& c) { return num(c.nominal_shear_rate()); }});
     // [fluid]
-    p.push_back({"fluid", "model", "", "\"prescribed\", \"resolved\" or \"none\"",
-                 "fluid velocity: the ideal simple shear u = gamma-dot z e_x, solved (VANS, Eqs. 1-2), or no fluid (dry granular)",
+    p.push_back({"fluid", "model", "", "\"resolved\", \"prescribed\" or \"none\"",
+                 "fluid velocity: solved (VANS, Eqs. 1-2, two-way coupled: the paper's model), the ideal simple shear u = gamma-dot z e_x, or no fluid (dry granular)",
                  [](Case& c, const toml::node& n, const std::string& k) { c.fluid.model = read_string(n, k, {"prescribed", "resolved", "none"}); },
                  [](const Case& c) { return quote(c.fluid.model); }});
     p.push_back(NUM("fluid", "viscosity", Viscosity, "> 0", "ambient fluid viscosity eta_e", fluid.viscosity));
@@ -288,7 +288,17 @@ const std::vector<Param>& schema() {
                    c.output.profile_bins = static_cast<int>(v);
                  },
                  [](const Case& c) { return std::to_string(c.output.profile_bins); }});
-    p.push_back(NUM("output", "checkpoint_every", Dimensionless, ">= 0", "strain between checkpoints; 0 = only at the end", output.checkpoint_every));
+    p.push_back({"output", "profile_snapshots", "", "list of strains > 0",
+                 "resolved fluid: strains at which instantaneous layer profiles are written (profiles_strain_S.csv, Fig. 2)",
+                 [](Case& c, const toml::node& n, const std::string& k) {
+                   c.output.profile_snapshots = read_list(n, Dimension::Dimensionless, k);
+                   for (std::size_t i = 0; i < c.output.profile_snapshots.size(); ++i)
+                     if (!(c.output.profile_snapshots[i] > 0) || !std::isfinite(c.output.profile_snapshots[i]))
+                       throw InputError(fmt::format("{}[{}]", k, i), num(c.output.profile_snapshots[i]), "expected a strain > 0");
+                   std::sort(c.output.profile_snapshots.begin(), c.output.profile_snapshots.end());
+                 },
+                 [](const Case& c) { return list_str(c.output.profile_snapshots); }});
+    p.push_back(NUM("output", "checkpoint_every", Dimensionless, ">= 0", "strain between checkpoints (checkpoint.h5, for --restart); 0 = only at the end and on SIGINT/SIGTERM", output.checkpoint_every));
     return p;
   }();
   return params;

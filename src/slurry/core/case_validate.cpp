@@ -59,7 +59,8 @@ void validate_case(const Case& c) {
   require(finite_positive(f.time_step), "fluid.time_step", g(f.time_step), "expected a time step > 0");
   require(f.bg_D >= 0 && f.bg_F >= 0, "fluid.bg_D", g(f.bg_D), "expected Batchelor-Green coefficients >= 0");
   require(!(c.lees_edwards() && f.model == "resolved"), "fluid.model", "\"resolved\"",
-          "domain.boundary = \"lees-edwards\" needs fluid.model = \"prescribed\"");
+          "the resolved fluid is driven by the moving wall, so it needs domain.boundary = \"walls\"; "
+          "with domain.boundary = \"lees-edwards\" set fluid.model = \"prescribed\" (or \"none\")");
 
   const auto& p = c.particles;
   require(std::isfinite(p.volume_fraction) && p.volume_fraction > 0 && p.volume_fraction < 0.74,

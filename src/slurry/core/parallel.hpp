@@ -7,3 +7,12 @@
 namespace slurry {
 inline constexpr std::size_t kParallelThreshold = 2048;
 }
+
+namespace slurry {
+// Threads a run uses unless told: all cores, except for small systems where the per-step
+// synchronisation costs more than the work (below ~1000 particles per thread).
+inline int default_run_threads(std::size_t n_particles, int cores) {
+  const int by_size = static_cast<int>(n_particles / 1000);
+  return by_size < 1 ? 1 : (by_size < cores ? by_size : cores);
+}
+}  // namespace slurry

@@ -77,6 +77,10 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
   permute(drag_accumulated_, from);
   permute(buoyancy_, from);
   permute(omega_fluid_, from);
+  permute(fluid_velocity_, from);
+  permute(share_position_, from);
+  permute(share_radius_, from);
+  permute(share_slack_, from);
   permute_rows(shares_, from);
   ids_.assign(p.id.begin(), p.id.end());
 }
@@ -106,8 +110,37 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   }
   exchange_.steps = have_interval ? static_cast<std::size_t>(steps_accumulated_) : 0;
 
-  // 2. Divided approach at the current positions: solid volume per cell, eps (clamped).
-  compute_shares(g, p.x, p.y, p.z, p.radius, shares_);
+  // 2. Divided approach at the current positions: solid volume per cell, eps (clamped). A
+  //    particle that moved less than its slack since its row was computed keeps its row (the
+  //    same cells and fractions that recomputing would give).
+  {
+    const bool known = shares_.particles() == n && share_position_.size() == n && share_radius_.size() == n &&
+                       share_slack_.size() == n;
+    if (!known) {
+      share_position_.assign(n, Vec3{});
+      share_radius_.assign(n, -1.0);
+      share_slack_.assign(n, -1.0);
+    }
+    ParticleCellShares& out = shares_scratch_;
+    out.offset.resize(n + 1);
+    out.share.clear();
+    out.offset[0] = 0;
+    for (std::size_t r = 0; r < n; ++r) {
+      const Vec3 x = p.position(r);
+      const Vec3 d = x - share_position_[r];
+      const double moved = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+      if (known && p.radius[r] == share_radius_[r] && moved < share_slack_[r]) {
+        for (const CellShare& c : shares_.of(r)) out.share.push_back(c);
+      } else {
+        divided_shares(g, x, p.radius[r], out.share);
+        share_position_[r] = x;
+        share_radius_[r] = p.radius[r];
+        share_slack_[r] = divided_shares_slack(g, x, p.radius[r]);
+      }
+      out.offset[r + 1] = out.share.size();
+    }
+    std::swap(shares_, shares_scratch_);
+  }
   std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
   solid_volume_per_cell(shares_, p.radius, solid_volume_);
   clamped_ = 0;
@@ -146,13 +179,30 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   //    beta_r = sum_c w_rc beta_c(a_r),   n beta_c V_c = sum_r w_rc beta_c(a_r).
   std::vector<double> slip(nc);
   for (std::size_t c = 0; c < nc; ++c) slip[c] = norm(u_cell[c] - u_p_[c]);
+  //    beta_c(a) depends on the cell and the radius only: evaluated once per (cell, radius) for
+  //    the first few distinct radii (a bidisperse set has two), directly beyond them.
   beta_.assign(n, 0.0);
   std::fill(n_beta_.begin(), n_beta_.end(), 0.0);
+  constexpr int kTabulatedRadii = 4;
+  double radii[kTabulatedRadii];
+  int n_radii = 0;
+  beta_table_.assign(kTabulatedRadii * nc, -1.0);  // -1: not evaluated yet
   for (std::size_t r = 0; r < n; ++r) {
     const double a = p.radius[r];
+    int k = 0;
+    while (k < n_radii && radii[k] != a) ++k;
+    if (k == n_radii && n_radii < kTabulatedRadii) radii[n_radii++] = a;
+    double* tab = k < n_radii ? beta_table_.data() + static_cast<std::size_t>(k) * nc : nullptr;
     double b = 0.0;
     for (const CellShare& s : shares_.of(r)) {
-      const double bc = s.fraction * di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
+      double bcell;
+      if (tab && tab[s.cell] >= 0.0)
+        bcell = tab[s.cell];
+      else {
+        bcell = di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
+        if (tab) tab[s.cell] = bcell;
+      }
+      const double bc = s.fraction * bcell;
       b += bc;
       n_beta_[s.cell] += bc;
     }
@@ -240,6 +290,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   steps_accumulated_ = 0;
   buoyancy_.assign(n, Vec3{});
   omega_fluid_.assign(n, Vec3{});
+  fluid_velocity_.assign(n, Vec3{});
   ready_ = true;
   sampled_ = false;
   rotation_sampled_ = false;
@@ -248,10 +299,13 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
 void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation) {
   const std::size_t n = p.size();
   effective_stress_divergence(fluid, div_stress_);
+  fluid_velocity_.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t r = 0; r < n; ++r) {
     Vec3 d{};
     for (const CellShare& s : shares_.of(r)) d += s.fraction * div_stress_[s.cell];
     buoyancy_[r] = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
+    fluid_velocity_[r] = fluid.velocity_at(p.position(r));  // u_e(x_r), held until the next fluid step
   }
   if (rotation) {
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
@@ -271,7 +325,7 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
                                      n, beta_.size()));
   follow_ids(p);
   const bool fluid_changed = fluid.steps() != sampled_fluid_step_ || fluid.time() != sampled_fluid_time_;
-  if (!sampled_ || fluid_changed)
+  if (!sampled_ || fluid_changed || fluid_velocity_.size() != n)
     sample_fluid(p, fluid, stokes_torque);
   else if (stokes_torque && !rotation_sampled_)
     sample_fluid(p, fluid, true);
@@ -280,7 +334,7 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
   double dx = 0, dy = 0, dz = 0, bx = 0, by = 0, bz = 0, lx = 0, ly = 0, lz = 0;
 #pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz, bx, by, bz, lx, ly, lz) if (n >= kParallelThreshold)
   for (std::size_t r = 0; r < n; ++r) {
-    const Vec3 fd = beta_[r] * (fluid.velocity_at(p.position(r)) - p.velocity(r));  // Eq. (18)
+    const Vec3 fd = beta_[r] * (fluid_velocity_[r] - p.velocity(r));  // Eq. (18)
     const Vec3 fb = buoyancy_[r];
     p.fx[r] += fd.x + fb.x;
     p.fy[r] += fd.y + fb.y;

@@ -16,11 +16,14 @@
 // Frozen between couplings (computed by to_fluid from the state at the coupling): the 29-point
 // cell shares of each particle, eps, <u>_p and n beta per cell, beta_r per particle, the body
 // force handed to the fluid. Frozen between fluid steps (sampled on the first add_to_particles
-// after a fluid step): the buoyancy -V_p div S* and the fluid rotation at each particle.
-// Evaluated every DEM step: the fluid velocity at the particle centre, u_e(x_r), and the
-// particle's own velocity and angular velocity in f_d,r = beta_r (u_e(x_r) - u_r) and
-// l_r = 8 pi eta a^3 (omega_e - omega_r) (the drag relaxes the particle velocity on the time
-// m/beta, which may be shorter than a coupling interval; freezing it would be unstable there).
+// after a fluid step, at the positions of the coupling): the fluid velocity at the particle
+// centre u_e(x_r), the buoyancy -V_p div S* and the fluid rotation at each particle (the fluid
+// itself is frozen over the interval, and a particle moves far less than a cell in it: holding
+// u_e(x_r) drops a v.grad(u) dt_cfd term of the same order as the fluid's own time lag;
+// docs/physics_coupling.md). Evaluated every DEM step: the particle's own velocity and angular
+// velocity in f_d,r = beta_r (u_e(x_r) - u_r) and l_r = 8 pi eta a^3 (omega_e - omega_r) (the
+// drag relaxes the particle velocity on the time m/beta, which may be shorter than a coupling
+// interval; freezing it would be unstable there).
 //
 // Particle re-sorting between couplings is allowed: per-particle data follow ParticleSet::id
 // (ids must then be unique). Inserting or removing particles requires a to_fluid before the
@@ -94,6 +97,7 @@ class FluidParticleCoupling {
   // Per particle (the order of the last call).
   std::span<const double> particle_drag_coefficient() const { return beta_; }  // beta_r, kg/s
   std::span<const Vec3> particle_buoyancy() const { return buoyancy_; }         // N
+  std::span<const Vec3> particle_fluid_velocity() const { return fluid_velocity_; }  // u_e(x_r), m/s
   const ParticleCellShares& shares() const { return shares_; }
   const CouplingParams& params() const { return params_; }
 
@@ -114,6 +118,7 @@ class FluidParticleCoupling {
   std::vector<std::int64_t> ids_;
   std::vector<double> beta_;
   std::vector<Vec3> drag_accumulated_, buoyancy_, omega_fluid_;
+  std::vector<Vec3> fluid_velocity_;  // u_e(x_r), sampled with the buoyancy
   long steps_accumulated_ = 0;
   bool ready_ = false, sampled_ = false, rotation_sampled_ = false;
   long sampled_fluid_step_ = -1;
@@ -122,6 +127,14 @@ class FluidParticleCoupling {
   CouplingExchange exchange_;
   Vec3 buoyancy_total_, torque_total_;
   std::vector<Vec3> div_stress_;  // work array
+  std::vector<double> beta_table_;  // work array: beta_c(a) per tabulated radius and cell
+  // Shares kept from one coupling to the next while a particle cannot have moved a point across
+  // a face (divided_shares_slack): where and with which radius each row was computed, its slack.
+  // Not state: a restart without them recomputes every row, to the same values.
+  std::vector<Vec3> share_position_;
+  std::vector<double> share_radius_, share_slack_;
+  ParticleCellShares shares_scratch_;
+  friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 
 }  // namespace slurry

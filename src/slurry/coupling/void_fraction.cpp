@@ -28,11 +28,16 @@ std::array<Vec3, kDividedPoints> divided_points(double radius) {
 namespace {
 
 int cell_along(const FluidGrid& g, int d, double x) {
-  int i = static_cast<int>(std::floor(x / g.h(d)));
+  const double t = x / g.h(d);
+  int i = static_cast<int>(t >= 0.0 ? t : std::floor(t));  // truncation is floor for t >= 0
   return std::clamp(i, 0, g.n(d) - 1);  // x = L (round-off after wrapping, or z = Lz) -> last cell
 }
 
+// Below this fraction of L, x / L < 1 - 2^-54 surely: floor(x / L) = 0 and wrap(x) = x.
+constexpr double kSurelyInside = 1.0 - 1e-10;
+
 double wrap(double x, double L) {
+  if (x >= 0.0 && x < kSurelyInside * L) return x;  // the common case, same result as below
   x -= L * std::floor(x / L);
   return x >= L ? x - L : x;
 }
@@ -46,7 +51,40 @@ std::size_t containing_cell(const FluidGrid& g, const Vec3& x) {
   return g.packed_index(i, j, k);
 }
 
-void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out) {
+namespace {
+
+// The divided points' coordinates take 9 values per axis: 0, -+r and -+c for each of the two
+// radii (c = r/sqrt(3), the diagonals). Same values and point order as divided_points(), so a
+// point's cell is found from per-axis cell indices (27 per particle instead of 87).
+struct DividedAxisTable {
+  // axis value index of each point along x, y, z
+  std::array<std::array<std::uint8_t, 3>, kDividedPoints> index{};
+  DividedAxisTable() {
+    int n = 1;  // index[0] = centre: value 0 on each axis
+    for (std::uint8_t k = 0; k < 2; ++k) {
+      const std::uint8_t base = static_cast<std::uint8_t>(1 + 4 * k);  // -r, +r, -c, +c
+      for (int d = 0; d < 3; ++d)
+        for (std::uint8_t s = 0; s < 2; ++s) {
+          index[n] = {0, 0, 0};
+          index[n][d] = static_cast<std::uint8_t>(base + s);
+          ++n;
+        }
+      for (std::uint8_t sx = 0; sx < 2; ++sx)
+        for (std::uint8_t sy = 0; sy < 2; ++sy)
+          for (std::uint8_t sz = 0; sz < 2; ++sz)
+            index[n++] = {static_cast<std::uint8_t>(base + 2 + sx), static_cast<std::uint8_t>(base + 2 + sy),
+                          static_cast<std::uint8_t>(base + 2 + sz)};
+    }
+  }
+};
+const DividedAxisTable kAxisTable;
+
+}  // namespace
+
+namespace {
+
+// Any particle: the cell of each of the 29 points, duplicates merged in order of first appearance.
+void divided_shares_generic(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out) {
   const double Lz = g.length(2);
   const Vec3 centre{x.x, x.y, std::clamp(x.z, 0.0, Lz)};
   const auto centre_cell = static_cast<std::uint32_t>(containing_cell(g, centre));
@@ -70,6 +108,121 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
   }
   for (int m = 0; m < distinct; ++m)
     out.push_back({cells[m], static_cast<double>(counts[m]) / kDividedPoints});
+}
+
+}  // namespace
+
+// The same shares as divided_shares_generic (same cells, same order, same fractions), found
+// per axis: the points' coordinates take 9 values per axis (0, -+r, -+c for each radius, as
+// divided_points computes them), and a particle smaller than a cell spans at most two cells
+// along each axis, so a point's cell is a 3-bit code. Particles larger than a cell take the
+// generic path.
+void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out) {
+  const double Lz = g.length(2);
+  const double centre[3] = {x.x, x.y, std::clamp(x.z, 0.0, Lz)};
+  double v[9];
+  v[0] = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const double r = (k == 0 ? kDividedInnerRadius : kDividedOuterRadius) * radius, c = r / std::sqrt(3.0);
+    v[1 + 4 * k] = -1.0 * r;
+    v[2 + 4 * k] = 1.0 * r;
+    v[3 + 4 * k] = -1.0 * c;
+    v[4 + 4 * k] = 1.0 * c;
+  }
+  // Per axis: bit[e][m] = 0 for the cell of value 0 (the centre's), 1 for the other one.
+  std::uint8_t bit[3][9] = {};
+  int cell_of[3][2];
+  bool beyond_wall[9] = {};
+  bool one_cell = true;
+  for (int e = 0; e < 3; ++e) {
+    const double L = g.length(e);
+    const double lo = centre[e] + v[5], hi = centre[e] + v[6];  // the extreme offsets -+r_outer
+    // No point wraps (x, y) or lies beyond a wall (z): the cell is monotone in the offset, so
+    // equal cells at both extremes mean one cell for all 9 values.
+    const bool plain = lo >= 0.0 && (e < 2 ? hi < kSurelyInside * L : hi <= Lz);
+    if (plain) {
+      const int a = cell_along(g, e, lo);
+      if (a == cell_along(g, e, hi)) {
+        cell_of[e][0] = cell_of[e][1] = a;
+        continue;
+      }
+    }
+    one_cell = false;
+    int second = -1;
+    for (int m = 0; m < 9; ++m) {
+      const double q = centre[e] + v[m];
+      int c;
+      if (e < 2)
+        c = cell_along(g, e, wrap(q, L));
+      else {
+        beyond_wall[m] = q < 0.0 || q > Lz;
+        c = cell_along(g, e, q);
+      }
+      if (m == 0) {
+        cell_of[e][0] = c;
+        continue;
+      }
+      if (c == cell_of[e][0]) continue;
+      if (second < 0) second = c;
+      else if (c != second) {
+        divided_shares_generic(g, x, radius, out);  // three or more cells along this axis
+        return;
+      }
+      bit[e][m] = 1;
+    }
+    cell_of[e][1] = second < 0 ? cell_of[e][0] : second;
+  }
+  if (one_cell) {
+    out.push_back({static_cast<std::uint32_t>(g.packed_index(cell_of[0][0], cell_of[1][0], cell_of[2][0])), 1.0});
+    return;
+  }
+  // Count points per cell in order of first appearance (the fractions are multiples of 1/29).
+  // A point beyond a wall gives its share to the centre's cell, code 0.
+  int slot[8] = {-1, -1, -1, -1, -1, -1, -1, -1};
+  std::array<std::uint32_t, 8> cells{};
+  std::array<int, 8> counts{};
+  int distinct = 0;
+  for (const auto& ix : kAxisTable.index) {
+    const int code = beyond_wall[ix[2]] ? 0 : bit[0][ix[0]] | (bit[1][ix[1]] << 1) | (bit[2][ix[2]] << 2);
+    if (slot[code] < 0) {
+      slot[code] = distinct;
+      cells[distinct] = static_cast<std::uint32_t>(
+          g.packed_index(cell_of[0][code & 1], cell_of[1][(code >> 1) & 1], cell_of[2][(code >> 2) & 1]));
+      counts[distinct] = 0;
+      ++distinct;
+    }
+    ++counts[slot[code]];
+  }
+  for (int m = 0; m < distinct; ++m)
+    out.push_back({cells[m], static_cast<double>(counts[m]) / kDividedPoints});
+}
+
+double divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius) {
+  const double Lz = g.length(2);
+  if (!(x.z >= 0.0 && x.z <= Lz)) return 0.0;  // the clamped centre does not move with the particle
+  const double c[3] = {x.x, x.y, x.z};
+  double v[9];
+  v[0] = 0.0;
+  for (int k = 0; k < 2; ++k) {
+    const double r = (k == 0 ? kDividedInnerRadius : kDividedOuterRadius) * radius, d = r / std::sqrt(3.0);
+    v[1 + 4 * k] = -r;
+    v[2 + 4 * k] = r;
+    v[3 + 4 * k] = -d;
+    v[4 + 4 * k] = d;
+  }
+  // Every face (the periodic faces and the walls are cell faces too) lies on a multiple of h:
+  // the distance of each point coordinate to the nearest multiple bounds the displacement.
+  double slack = 1e300, h_min = 1e300;
+  for (int e = 0; e < 3; ++e) {
+    const double h = g.h(e);
+    h_min = std::min(h_min, h);
+    for (int m = 0; m < 9; ++m) {
+      const double q = e < 2 ? wrap(c[e] + v[m], g.length(e)) : c[e] + v[m];
+      const double t = q / h, f = t - std::floor(t);
+      slack = std::min(slack, h * std::min(f, 1.0 - f));
+    }
+  }
+  return std::max(0.0, slack - 1e-9 * h_min);
 }
 
 void compute_shares(const FluidGrid& g, std::span<const double> x, std::span<const double> y,

@@ -50,6 +50,11 @@ struct CellShare {
 // clamped into [0, Lz] for locating its cell (a centre beyond a wall is an error elsewhere).
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out);
 
+// A displacement of the particle (in the max norm) below which none of its 29 points can change
+// cell (nor cross a wall or a periodic face), so its shares stay those at x; 0 where no such
+// bound is kept (centre beyond a wall). Conservative by 1e-9 of a cell against round-off.
+double divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius);
+
 // Shares of every particle in compressed rows: the shares of particle r are
 // share[offset[r] .. offset[r+1]).
 struct ParticleCellShares {

@@ -52,6 +52,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
     PairTally local;
     if constexpr (kTally) {
       if (tally->bins > 0) local.resize_bins(tally->bins, tally->bin_height);
+      if (!tally->cell_virial.empty()) local.resize_cells(tally->cell_dims, tally->cell_size);
       local.separation_range = tally->separation_range;
     }
     const double sep_scale =
@@ -148,6 +149,23 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
             row[kRepulsion] += d.z * (repulsion_f.x);
             row[kLubrication] += d.z * (lubrication_f.x);
           }
+          if (!local.cell_virial.empty()) {
+            // Pair midpoint's fluid cell (periodic x, y; z clamped into the walls).
+            const double m[3] = {xr.x + 0.5 * d.x, xr.y + 0.5 * d.y, xr.z + 0.5 * d.z};
+            const double Lc[3] = {box.L.x, box.L.y, Lz};
+            int ci[3];
+            for (int a = 0; a < 3; ++a) {
+              const double w = m[a] - Lc[a] * std::floor(m[a] / Lc[a]);
+              ci[a] = std::min(local.cell_dims[a] - 1, static_cast<int>(w / local.cell_size[a]));
+            }
+            const std::size_t cell =
+                static_cast<std::size_t>(ci[0]) +
+                static_cast<std::size_t>(local.cell_dims[0]) * (static_cast<std::size_t>(ci[1]) + static_cast<std::size_t>(local.cell_dims[1]) * ci[2]);
+            double* cv = &local.cell_virial[9 * cell];
+            const double dv[3] = {d.x, d.y, d.z}, fv[3] = {f.x, f.y, f.z};
+            for (int a = 0; a < 3; ++a)
+              for (int b = 0; b < 3; ++b) cv[3 * a + b] += dv[a] * fv[b];
+          }
         }
         fr_sum += f;
         tr_sum += torque_r;
@@ -169,18 +187,19 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
 #pragma omp critical(slurry_pair_tally)
       *tally += local;
     }
-    // Sum the thread buffers into the particles (implicit barrier after the loop above).
+    // The thread buffers' sum is the particles' force and torque (implicit barrier after the
+    // loop above): stored, so that no separate pass zeroes p.f / p.t every step.
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) {
       double s[6] = {0, 0, 0, 0, 0, 0};
       for (int th = 0; th < team; ++th)
         for (int c = 0; c < 6; ++c) s[c] += buf.of(th, c)[i];
-      p.fx[i] += s[0];
-      p.fy[i] += s[1];
-      p.fz[i] += s[2];
-      p.tx[i] += s[3];
-      p.ty[i] += s[4];
-      p.tz[i] += s[5];
+      p.fx[i] = s[0];
+      p.fy[i] = s[1];
+      p.fz[i] = s[2];
+      p.tx[i] = s[3];
+      p.ty[i] = s[4];
+      p.tz[i] = s[5];
     }
   }
   (void)ns;
@@ -188,7 +207,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
 
 }  // namespace
 
-void add_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                      const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally) {
   if (buffers.n != p.size() || buffers.threads != omp_get_max_threads())
     buffers.resize(omp_get_max_threads(), p.size());

@@ -21,9 +21,10 @@ struct AmbientShear {
   bool lubrication_relative_to_flow = false;  // lubrication.frame = "flow"
 };
 
-// Adds pair forces and torques to p.f / p.t (which the caller zeroed). With `tally`, also
-// accumulates the pair virial by contribution and the contact count.
-void add_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+// Sets p.f / p.t to the pair forces and torques (the first force stage of a step: no separate
+// zeroing pass). With `tally`, also accumulates the pair virial by contribution and the contact
+// count.
+void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                      const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally);
 
 struct WallTally {

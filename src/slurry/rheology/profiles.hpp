@@ -37,6 +37,7 @@ class SolidProfile {
   double Lz_ = 1, area_ = 1;
   std::vector<double> vol_, mom_, stress_;
   long samples_ = 0, stress_samples_ = 0;
+  friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the sums
 };
 
 }  // namespace slurry

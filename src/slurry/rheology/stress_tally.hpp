@@ -36,6 +36,19 @@ struct PairTally {
   double bin_height = 1;
   std::vector<double> bin_shear;
 
+  // Optional per-cell pair stress of all contributions (for the viscosity field of Eq. 47): the
+  // virial d_i f_j of each pair in the cell of its midpoint, cell_virial[9 * cell + 3 i + j],
+  // cells packed i fastest on a grid of cell_dims cells of cell_size (sized by the caller).
+  std::array<int, 3> cell_dims{0, 0, 0};
+  std::array<double, 3> cell_size{1, 1, 1};
+  std::vector<double> cell_virial;
+
+  void resize_cells(std::array<int, 3> dims, std::array<double, 3> size) {
+    cell_dims = dims;
+    cell_size = size;
+    cell_virial.assign(9 * static_cast<std::size_t>(dims[0]) * dims[1] * dims[2], 0.0);
+  }
+
   void resize_bins(int n, double height) {
     bins = n;
     bin_height = height;
@@ -47,6 +60,7 @@ struct PairTally {
     contacts += o.contacts;
     if (o.max_overlap > max_overlap) max_overlap = o.max_overlap;
     for (std::size_t k = 0; k < o.bin_shear.size() && k < bin_shear.size(); ++k) bin_shear[k] += o.bin_shear[k];
+    for (std::size_t k = 0; k < o.cell_virial.size() && k < cell_virial.size(); ++k) cell_virial[k] += o.cell_virial[k];
     hbar_num += o.hbar_num;
     hbar_den += o.hbar_den;
     for (int k = 0; k < kSeparationBins; ++k) {

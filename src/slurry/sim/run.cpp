@@ -12,13 +12,18 @@
 
 #include "slurry/analysis/scales.hpp"
 #include "slurry/core/error.hpp"
+#include "slurry/core/parallel.hpp"
 #include "slurry/io/atomic_file.hpp"
 #include "slurry/io/pvd_collection.hpp"
 #include "slurry/io/run_outputs.hpp"
 #include "slurry/io/vtk_particles.hpp"
 #include "slurry/rheology/profiles.hpp"
 #include "slurry/rheology/time_average.hpp"
+#include "slurry/sim/interrupt.hpp"
+#include "slurry/sim/run_checkpoint.hpp"
+#include "slurry/sim/run_state.hpp"
 #include "slurry/sim/simulation.hpp"
+#include "slurry/sim/simulation_checkpoint.hpp"
 
 namespace slurry {
 namespace {
@@ -51,29 +56,87 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   // Threads: as asked; by default all cores, except for small systems where the per-step
   // synchronisation costs more than the work (below ~1000 particles per thread).
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
-  else omp_set_num_threads(std::max(1, std::min(omp_get_num_procs(), static_cast<int>(scales.n_particles / 1000))));
+  else omp_set_num_threads(default_run_threads(scales.n_particles, omp_get_num_procs()));
   check_time_step(c, scales, opt.force);
 
-  // Everything that can refuse the case happens before the output folder exists.
-  const Packing packing = Simulation::make_packing(c);
-  Simulation sim(c, packing);
-
+  // Everything that can refuse the case (or the checkpoint it continues) happens before the
+  // output folder is written to.
   namespace fs = std::filesystem;
-  fs::create_directories(opt.out);
-  write_file_atomically(opt.out / "case.toml", to_toml(c));
+  const fs::path checkpoint_path = opt.out / kCheckpointFile;
+  std::optional<Hdf5File> checkpoint;
+  if (opt.restart)
+    checkpoint.emplace(open_run_checkpoint(checkpoint_path, c, c.run.packing == "generate" ? scales.n_particles : 0));
+  const Packing packing = checkpoint ? checkpoint_packing(CheckpointReader(*checkpoint)) : Simulation::make_packing(c);
+  Simulation sim(c, packing);
 
   const double gd = sim.shear_rate(), dt = sim.time_step(), eta = c.fluid.viscosity;
   const long total_steps = static_cast<long>(std::ceil(c.run.strain / (gd * dt) - 1e-9));
   const long sample_every = std::max(1L, std::lround(c.output.every / (gd * dt)));
+  const long checkpoint_every =
+      c.output.checkpoint_every > 0 ? std::max(1L, std::lround(c.output.checkpoint_every / (gd * dt))) : 0;
   const int bins = sim.profile_bins();
-  SolidProfile profile(bins, c.domain.size.z, c.domain.size.x * c.domain.size.y);
+  const int threads = omp_get_max_threads();
 
-  std::vector<double> w_total, w_fluid, w_contact, w_repulsion, w_lubrication, w_wall;
-  std::string timeseries = timeseries_header();
+  // The loop's accumulators (sim/run_state.hpp): fresh, or those of the checkpoint.
+  RunAccumulators acc;
+  acc.profile = SolidProfile(bins, c.domain.size.z, c.domain.size.x * c.domain.size.y);
+  acc.timeseries = timeseries_header();
+  if (checkpoint) {
+    CheckpointReader reader(*checkpoint);
+    restore_simulation(reader, sim);
+    restore_accumulators(*checkpoint, acc);
+    const CheckpointInfo info = read_checkpoint_info(*checkpoint);
+    checkpoint.reset();
+    if (acc.step > total_steps)
+      throw InputError("run.strain", fmt::format("{:g}", c.run.strain),
+                       fmt::format("the checkpoint in {} is at strain {:.6g} (step {}), beyond this run.strain; "
+                                   "expected run.strain >= {:.6g}",
+                                   opt.out.string(), sim.strain(), acc.step, sim.strain()));
+    if (acc.step == total_steps && fs::exists(opt.out / "summary.json")) {
+      if (opt.progress)
+        std::cerr << fmt::format("slurry: the run in {} is already complete (strain {:.6g}, {} steps); nothing to do\n",
+                                 opt.out.string(), sim.strain(), total_steps);
+      RunResult done;
+      done.already_complete = true;
+      done.steps = total_steps;
+      done.n_particles = sim.particles().size();
+      return done;
+    }
+    if (info.threads != threads)
+      std::cerr << fmt::format("slurry: WARNING: the checkpoint was written with {} thread(s), this run uses {}: it "
+                               "continues statistically, not bit for bit (use --threads {})\n",
+                               info.threads, threads, info.threads);
+    if (opt.progress)
+      std::cerr << fmt::format("slurry: continuing {} from its checkpoint at strain {:.6g} (step {} of {})\n",
+                               opt.out.string(), sim.strain(), acc.step, total_steps);
+  }
+
+  fs::create_directories(opt.out);
+  write_file_atomically(opt.out / "case.toml", to_toml(c));
+
+  // Short names for the accumulators used below (they live in acc, which is checkpointed whole).
+  auto& profile = acc.profile;
+  auto& timeseries = acc.timeseries;
+  auto& w_total = acc.w_total;
+  auto& w_fluid = acc.w_fluid;
+  auto& w_contact = acc.w_contact;
+  auto& w_repulsion = acc.w_repulsion;
+  auto& w_lubrication = acc.w_lubrication;
+  auto& w_wall = acc.w_wall;
   const auto t0 = Clock::now();
+  const double wall_before = acc.wall_seconds;
+  // fatal = false (the periodic ones): a failure is reported and the run goes on.
+  auto save_checkpoint = [&](const std::string& reason, bool fatal) {
+    acc.wall_seconds = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
+    try {
+      write_run_checkpoint(checkpoint_path, c, sim, acc, threads, reason);
+    } catch (const std::exception& e) {
+      if (fatal) throw RuntimeFailure(std::string("cannot write the checkpoint: ") + e.what());
+      std::cerr << "slurry: WARNING: cannot write the checkpoint (the previous one is kept): " << e.what() << "\n";
+    }
+  };
   auto last_report = t0;
   const double norm = 1.0 / (eta * gd);
-  const int threads = omp_get_max_threads();
 
   // ParaView frames: particles every output.vtk_every strain (and at the start and the end).
   std::optional<PvdCollection> vtk;
@@ -82,24 +145,33 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     const std::string name = fmt::format("particles_{:06d}.vtu", vtk->frames());
     write_particles_vtu(opt.out / "vtk" / name, sim.particles(), sim.box(), sim.time(), sim.contact_counts());
     vtk->add_frame(sim.time(), name);
+    acc.vtk_times.push_back(sim.time());
   };
   if (c.output.vtk) {
     fs::create_directories(opt.out / "vtk");
     vtk.emplace(opt.out / "vtk" / "particles.pvd");
     vtk_every = std::max(1L, std::lround(c.output.vtk_every / (gd * dt)));
-    write_vtk();
+    if (acc.step == 0) write_vtk();
+    else  // a restart: the frames written before the checkpoint stay in the collection
+      for (double t : acc.vtk_times) vtk->add_frame(t, fmt::format("particles_{:06d}.vtu", vtk->frames()));
   }
 
   if (opt.progress)
     std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
                              sim.particles().size(), total_steps, dt, c.run.strain, threads);
 
-  long samples_written = 0;
-  // Separation statistics over the averaging window (Eq. 61 and the histogram of Fig. 6a).
-  double hbar_num = 0, hbar_den = 0, separation_range = 0;
-  std::vector<double> sep_count, sep_force;
+  auto& samples_written = acc.samples_written;
+  auto& hbar_num = acc.hbar_num;
+  auto& hbar_den = acc.hbar_den;
+  auto& separation_range = acc.separation_range;
+  auto& sep_count = acc.sep_count;
+  auto& sep_force = acc.sep_force;
+  const long first_step = acc.step + 1;
+  std::string stopped_by;  // why the loop stopped early (a signal, --stop-after-steps)
+  int stop_status = 0;
   try {
-  for (long s = 1; s <= total_steps; ++s) {
+  InterruptGuard interrupt_guard;  // SIGINT/SIGTERM only set a flag, looked at after each step
+  for (long s = first_step; s <= total_steps; ++s) {
     if (s % sample_every == 0 || s == total_steps) {
       const StressSample smp = sim.step_sampled();
       if (!finite_sample(smp))
@@ -115,6 +187,20 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       // Top-wall stress: particles' contact/lubrication on the wall plus the fluid's own stress
       // there (resolved), or the imposed eta_BG gamma-dot (prescribed).
       v.wall = (smp.wall_top_shear + (sim.resolved() ? smp.fluid_wall_top_shear : smp.fluid_shear_stress)) * norm;
+      v.wall_bottom =
+          (smp.wall_bottom_shear + (sim.resolved() ? smp.fluid_wall_bottom_shear : smp.fluid_shear_stress)) * norm;
+      v.field = smp.has_field ? smp.field.mean_eta : std::nan("");
+      v.field_ratio = smp.has_field ? smp.field.ratio_eta : std::nan("");
+      // Instantaneous layer profiles at the strains asked for (Fig. 2): the first sample at or
+      // past each.
+      if (smp.has_field && acc.snapshots_written < static_cast<long>(c.output.profile_snapshots.size()) &&
+          smp.strain >= c.output.profile_snapshots[acc.snapshots_written] - 1e-9) {
+        write_file_atomically(opt.out / fmt::format("profiles_strain_{:g}.csv", c.output.profile_snapshots[acc.snapshots_written]),
+                              field_snapshot_csv(smp.field, c.domain.size.z, smp.strain, gd, c.top_wall_velocity()));
+        while (acc.snapshots_written < static_cast<long>(c.output.profile_snapshots.size()) &&
+               smp.strain >= c.output.profile_snapshots[acc.snapshots_written] - 1e-9)
+          ++acc.snapshots_written;
+      }
       timeseries += timeseries_row(smp, v);
       // Rewritten every 100 samples, so an interrupted or failed run keeps its history.
       if (++samples_written % 100 == 0) write_file_atomically(opt.out / "timeseries.csv", timeseries);
@@ -125,6 +211,12 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
         w_repulsion.push_back(v.repulsion);
         w_lubrication.push_back(v.lubrication);
         w_wall.push_back(v.wall);
+        acc.w_wall_bottom.push_back(v.wall_bottom);
+        if (smp.has_field) {
+          acc.w_field.push_back(v.field);
+          acc.w_field_ratio.push_back(v.field_ratio);
+          acc.field.add(smp.field, smp.fluid_shear_layers);
+        }
         profile.add_sample(sim.particles());
         profile.add_stress(smp.bin_shear);
         hbar_num += smp.hbar_num;
@@ -146,17 +238,43 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     if (opt.progress && std::chrono::duration<double>(now - last_report).count() > 2.0) {
       last_report = now;
       const double el = std::chrono::duration<double>(now - t0).count();
-      const double rate = static_cast<double>(s) / el;
+      const double rate = static_cast<double>(s - first_step + 1) / el;
       std::cerr << fmt::format("  strain {:.3f}/{:.3g}  {:.3g} steps/s  {:.3g} particle-steps/s  left {}\n",
                                sim.strain(), c.run.strain, rate, rate * static_cast<double>(sim.particles().size()),
                                hms(static_cast<double>(total_steps - s) / rate));
+    }
+    acc.step = s;
+    // End of the step: stop cleanly on a signal (or after --stop-after-steps), else checkpoint
+    // every output.checkpoint_every strain. The last step just finishes the run.
+    if (s < total_steps) {
+      if (const int sig = interrupt_signal(); sig != 0) {
+        stopped_by = signal_name(sig);
+        stop_status = 128 + sig;
+        break;
+      }
+      if (opt.stop_after_steps > 0 && s - first_step + 1 >= opt.stop_after_steps) {
+        stopped_by = fmt::format("--stop-after-steps {}", opt.stop_after_steps);
+        stop_status = kStopAfterStepsStatus;
+        break;
+      }
+      if (checkpoint_every > 0 && s % checkpoint_every == 0) save_checkpoint("periodic", false);
     }
   }
   } catch (const std::exception&) {
     write_file_atomically(opt.out / "timeseries.csv", timeseries);  // what there is, for diagnosis
     throw;
   }
-  const double wall_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!stopped_by.empty()) {
+    save_checkpoint(stopped_by, true);
+    write_file_atomically(opt.out / "timeseries.csv", timeseries);
+    throw RunInterrupted(
+        fmt::format("stopped by {} at strain {:.6g} (step {} of {}); the checkpoint and timeseries.csv are in {}; "
+                    "continue with: slurry run CASE --out {} --restart",
+                    stopped_by, sim.strain(), acc.step, total_steps, opt.out.string(), opt.out.string()),
+        stop_status);
+  }
+  save_checkpoint("end", true);
+  const double wall_seconds = acc.wall_seconds;
 
   const MeanWithError tot = block_average(w_total), fl = block_average(w_fluid), co = block_average(w_contact),
                       re = block_average(w_repulsion), lu = block_average(w_lubrication), wa = block_average(w_wall);
@@ -182,6 +300,32 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
                             {"contact", value_or_null(co)}, {"repulsion", value_or_null(re)}};
   j["eta_r_wall"] = wa.mean;
   j["eta_r_wall_err"] = value_or_null(wa);
+  // Momentum balance: the bottom wall carries the same mean shear stress as the top one.
+  const MeanWithError wb = block_average(acc.w_wall_bottom);
+  j["eta_r_wall_bottom"] = wb.mean;
+  j["eta_r_wall_bottom_err"] = value_or_null(wb);
+  if (!acc.w_field.empty()) {
+    // Eq. (47) averaged over the cells (the paper's eta_r), and the rate-weighted ratio.
+    const MeanWithError fm = block_average(acc.w_field), fr = block_average(acc.w_field_ratio);
+    j["eta_r_field"] = std::isfinite(fm.mean) ? nlohmann::json(fm.mean) : nlohmann::json(nullptr);
+    j["eta_r_field_err"] = std::isfinite(fm.mean) ? value_or_null(fm) : nlohmann::json(nullptr);
+    j["eta_r_field_ratio"] = std::isfinite(fr.mean) ? nlohmann::json(fr.mean) : nlohmann::json(nullptr);
+    j["eta_r_field_ratio_err"] = std::isfinite(fr.mean) ? value_or_null(fr) : nlohmann::json(nullptr);
+    r.eta_r_field = fm.mean;
+    r.eta_r_field_err = fm.has_error ? fm.error : 0.0;
+  } else {
+    j["eta_r_field"] = nullptr;
+    j["eta_r_field_err"] = nullptr;
+    j["eta_r_field_ratio"] = nullptr;
+    j["eta_r_field_ratio_err"] = nullptr;
+  }
+  r.eta_r_wall_bottom = wb.mean;
+  if (sim.resolved()) {
+    // Eq. (19) over the run (this segment, for a restarted run): largest |particle drag + fluid
+    // drag| of a coupling, and the top wall's mean shear force for scale.
+    j["momentum_exchange_residual_max"] = sim.max_exchange_residual();
+    j["wall_shear_force"] = wa.mean * eta * gd * c.domain.size.x * c.domain.size.y;
+  }
   j["phi"] = c.particles.volume_fraction;
   j["shear_rate"] = gd;
   j["rate_ratio"] = scales.rate_ratio > 0 ? nlohmann::json(scales.rate_ratio) : nlohmann::json(nullptr);
@@ -202,20 +346,25 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   j["fluid_model"] = c.fluid.model;
   j["boundary"] = c.domain.boundary;
   j["notes"] = "relative viscosities are stress / (eta_e * nominal shear rate); shear stress = x-force across "
-               "z-planes (sigma_zx of the pair virial); eta_r_wall = top-wall shear stress plus the fluid's "
-               "eta_BG part";
+               "z-planes (sigma_zx of the pair virial); eta_r_wall (eta_r_wall_bottom) = top-(bottom-)wall shear "
+               "stress of the particles plus the fluid's part; eta_r_field = the viscosity field of Eq. (47) "
+               "averaged over the fluid cells (resolved fluid), eta_r_field_ratio = sum |tau_m:gd_m| / sum "
+               "gd_m:gd_m over the cells";
 
-  // Fluid columns of profiles.csv: the fluid at the end of the run (resolved; the grid's
-  // layers when the bins are the grid's z-cells) or the imposed flow.
+  // Fluid columns of profiles.csv: the imposed flow, or (resolved) the time averages over the
+  // window of the grid's layers (the layer holding each bin's centre), with the field columns.
   std::vector<double> fluid_ux(bins), fluid_tau(bins, sim.bg_relative_viscosity() * eta * gd);
   for (int b = 0; b < bins; ++b) fluid_ux[b] = sim.fluid_velocity_x(profile.z_center(b));
-  if (sim.resolved()) {
-    const std::vector<double> tau = sim.fluid_shear_stress_profile();
-    for (int b = 0; b < bins; ++b)
-      fluid_tau[b] = tau[std::min(tau.size() - 1, static_cast<std::size_t>(b) * tau.size() / static_cast<std::size_t>(bins))];
+  const FieldProfile* field = sim.resolved() && !acc.field.empty() ? &acc.field : nullptr;
+  if (field) {
+    for (int b = 0; b < bins; ++b) {
+      const int k = std::min(field->layers() - 1, b * field->layers() / bins);
+      fluid_ux[b] = field->fluid_ux(k);
+      fluid_tau[b] = field->fluid_shear_stress(k);
+    }
   }
   write_file_atomically(opt.out / "timeseries.csv", timeseries);
-  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd));
+  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd, field));
   if (!sep_count.empty() && separation_range > 0) {
     // separations.csv: the gaps of the repulsive pairs, h (bin centre, m), the mean number of
     // pairs per sample in the bin, and the mean |f^i| (N) per sample in the bin.

@@ -221,14 +221,9 @@ inline double since(Clock::time_point& t) {
 void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt) {
   const std::size_t n = p_.size();
   auto t = Clock::now();
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
-    p_.fx[i] = p_.fy[i] = p_.fz[i] = 0.0;
-    p_.tx[i] = p_.ty[i] = p_.tz[i] = 0.0;
-  }
   const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
   timers_.integration += since(t);
-  add_pair_forces(p_, list_, model_, box_, ambient, history_dt, buffers_, pair_tally);
+  set_pair_forces(p_, list_, model_, box_, ambient, history_dt, buffers_, pair_tally);  // p.f, p.t = pair terms
   timers_.pairs += since(t);
   if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_candidates_, wall_tally);
   timers_.walls += since(t);
@@ -272,6 +267,8 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
     // one fluid step of dt_CFD; the particles then read the new fluid every DEM step.
     wrap_into_box(p_, box_);  // the 29 points of each particle are binned from its centre
     coupling_->to_fluid(p_, *fluid_);
+    // Eq. (19): the fluid receives exactly what the particles got over the interval.
+    max_exchange_residual_ = std::max(max_exchange_residual_, coupling_->exchange_residual());
     timers_.coupling += since(t);
     fluid_->step(coupling_interval_ * dt_);
     timers_.fluid += since(t);
@@ -313,6 +310,10 @@ StressSample Simulation::step_sampled() {
     for (const auto& k : row)
       if (k.repulsion) range = std::max(range, k.rep.h_cut);
   pt.separation_range = range;
+  if (resolved_) {
+    const FluidGrid& g = fluid_->grid();
+    pt.resize_cells({g.nx(), g.ny(), g.nz()}, {g.h(0), g.h(1), g.h(2)});
+  }
   WallTally wt;
   advance(&pt, &wt);
   StressSample s;
@@ -327,7 +328,34 @@ StressSample Simulation::step_sampled() {
     double sum = 0;
     for (double v : tau) sum += v;
     s.fluid_shear_stress = tau.empty() ? 0.0 : sum / static_cast<double>(tau.size());
+    s.fluid_shear_layers = tau;
     s.fluid_wall_top_shear = fluid_->wall_shear_stress(0, true);
+    s.fluid_wall_bottom_shear = fluid_->wall_shear_stress(0, false);
+    // Eq. (47) per cell: the fluid at its last step, the phase fields of the last coupling, the
+    // pair stress of this step per cell.
+    const FluidGrid& g = fluid_->grid();
+    std::vector<Vec3> u_e(g.owned_cells());
+    for (int k = 0; k < g.nz(); ++k)
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) u_e[g.packed_index(i, j, k)] = fluid_->cell_velocity(i, j, k);
+    std::vector<double> stress(pt.cell_virial.size());
+    const double vc = g.cell_volume();
+    for (std::size_t k = 0; k < stress.size(); ++k) stress[k] = pt.cell_virial[k] / vc;
+    ViscosityFieldInput in;
+    in.nx = g.nx();
+    in.ny = g.ny();
+    in.nz = g.nz();
+    in.h = {g.h(0), g.h(1), g.h(2)};
+    in.void_fraction = coupling_->void_fraction();
+    in.fluid_velocity = u_e;
+    in.solid_velocity = coupling_->solid_velocity();
+    in.particle_stress = stress;
+    in.eta_e = case_.fluid.viscosity;
+    in.bg_D = case_.fluid.bg_D;
+    in.bg_F = case_.fluid.bg_F;
+    in.top_wall_velocity = {wall_velocity_, 0, 0};
+    s.field = viscosity_field(in);
+    s.has_field = true;
   }
   const double v_bin = V / profile_bins_;
   s.bin_shear.resize(pt.bin_shear.size());

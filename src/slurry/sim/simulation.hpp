@@ -17,6 +17,7 @@
 #include "slurry/particles/packing.hpp"
 #include "slurry/particles/particle_set.hpp"
 #include "slurry/rheology/stress_tally.hpp"
+#include "slurry/rheology/viscosity_field.hpp"
 
 namespace slurry {
 
@@ -40,6 +41,12 @@ struct StressSample {
   // [0, separation_range) (PairTally::kSeparationBins bins): counts and |f^i| weights.
   double hbar_num = 0, hbar_den = 0, separation_range = 0;
   std::vector<double> separation_count, separation_force;
+
+  // Resolved fluid: the viscosity field of Eqs. (46)-(48) on the fluid grid (has_field).
+  bool has_field = false;
+  ViscosityField field;
+  double fluid_wall_bottom_shear = 0;  // resolved fluid: its shear stress on the bottom wall
+  std::vector<double> fluid_shear_layers;  // resolved fluid: eta_BG du_x/dz per grid z-layer (Pa)
 
   double shear(Contribution c) const { return sigma[c](2, 0); }  // x-force across z-planes
 };
@@ -83,6 +90,9 @@ class Simulation {
   std::vector<double> fluid_shear_stress_profile() const;
   double bg_relative_viscosity() const;  // eta_BG / eta_e at the box's phi, Eq. (42)
   const StepTimers& timers() const { return timers_; }
+  // Resolved fluid: the largest |sum of particle drags + fluid-side drag| (N) of any coupling so
+  // far (Eq. 19: zero to round-off). Not checkpointed: it restarts at 0 with the segment.
+  double max_exchange_residual() const { return max_exchange_residual_; }
   int profile_bins() const { return profile_bins_; }
   // Number of contacts (h < delta_rs, walls included) of each particle, for output.
   std::vector<int> contact_counts() const;
@@ -122,6 +132,8 @@ class Simulation {
   std::unique_ptr<FluidParticleCoupling> coupling_;
   int profile_bins_ = 1;
   StepTimers timers_;
+  double max_exchange_residual_ = 0;
+  friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 
 }  // namespace slurry
