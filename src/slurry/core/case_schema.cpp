@@ -269,7 +269,7 @@ const std::vector<Param>& schema() {
                  },
                  [](const Case& c) { return c.lubrication.wall_inner_cutoff > 0 ? num(c.lubrication.wall_inner_cutoff) : quote("auto"); }});
     p.push_back({"lubrication", "frame", "", "\"particles\" or \"flow\"",
-                 "velocities in Eqs. (15)-(16): the particles' own (paper) or relative to the undisturbed flow",
+                 "velocities in Eqs. (15)-(16): the particles' own (paper) or relative to the flow (prescribed: the undisturbed shear; resolved: the fluid at each centre)",
                  [](Case& c, const toml::node& n, const std::string& k) { c.lubrication.frame = read_string(n, k, {"particles", "flow"}); },
                  [](const Case& c) { return quote(c.lubrication.frame); }});
     // [output]

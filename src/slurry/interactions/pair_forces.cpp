@@ -128,8 +128,15 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           // Eqs. (15)-(16). With frame = "flow", relative to the undisturbed simple shear: minus
           // the affine difference u(x_r) - u(x_s) = gamma-dot (z_r - z_s) e_x = -gamma-dot d_z e_x.
           Vec3 du = v_rel;
-          du.x += lub_shear * d.z;
-          const LubricationPairForces lf = lubrication_pair(c.lub_pair, k, h, du, wr - omega_flow, ws - omega_flow);
+          Vec3 wr_rel = wr - omega_flow, ws_rel = ws - omega_flow;
+          if (flow.flow_velocity) {  // the resolved fluid's local velocity and rotation instead
+            du -= flow.flow_velocity[i] - flow.flow_velocity[j];
+            wr_rel = wr - flow.flow_rotation[i];
+            ws_rel = ws - flow.flow_rotation[j];
+          } else {
+            du.x += lub_shear * d.z;
+          }
+          const LubricationPairForces lf = lubrication_pair(c.lub_pair, k, h, du, wr_rel, ws_rel);
           f += lf.force_r;
           torque_r += lf.torque_r;
           torque_s += lf.torque_s;

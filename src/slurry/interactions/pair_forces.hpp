@@ -15,10 +15,14 @@
 namespace slurry {
 
 // The undisturbed flow that lubrication relative velocities are taken against: simple shear
-// u = shear_rate (z - z0) e_x, rotating at omega = (0, shear_rate/2, 0).
+// u = shear_rate (z - z0) e_x, rotating at omega = (0, shear_rate/2, 0); or, with the resolved
+// fluid, the fluid's own velocity and rotation at each particle centre (indexed like the
+// particles; both set or both null).
 struct AmbientShear {
   double shear_rate = 0;
   bool lubrication_relative_to_flow = false;  // lubrication.frame = "flow"
+  const Vec3* flow_velocity = nullptr;        // u_e(x_r), resolved fluid
+  const Vec3* flow_rotation = nullptr;        // (1/2) curl u_e at x_r
 };
 
 // Sets p.f / p.t to the pair forces and torques (the first force stage of a step: no separate

@@ -221,7 +221,14 @@ inline double since(Clock::time_point& t) {
 void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt) {
   const std::size_t n = p_.size();
   auto t = Clock::now();
-  const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
+  AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
+  if (resolved_ && ambient.lubrication_relative_to_flow && case_.lubrication.enabled) {
+    // lubrication.frame = "flow" with the resolved fluid: the relative velocities of Eqs.
+    // (15)-(16) are taken against the fluid's own velocity and rotation at each centre.
+    sample_lubrication_flow();
+    ambient.flow_velocity = flow_u_.data();
+    ambient.flow_rotation = flow_w_.data();
+  }
   timers_.integration += since(t);
   set_pair_forces(p_, list_, model_, box_, ambient, history_dt, buffers_, pair_tally);  // p.f, p.t = pair terms
   timers_.pairs += since(t);
@@ -280,6 +287,23 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
 }
 
 void Simulation::step() { advance(nullptr, nullptr); }
+
+void Simulation::sample_lubrication_flow() {
+  const std::size_t n = p_.size();
+  flow_u_.resize(n);
+  flow_w_.resize(n);
+  // Rotation (1/2) curl u_e by central differences of the interpolated field over a small
+  // fraction of a cell (the trilinear field's gradient inside the cell).
+  const double d = 1e-2 * fluid_->grid().min_spacing();
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 x = p_.position(i);
+    flow_u_[i] = fluid_->velocity_at(x);
+    const auto du = [&](Vec3 e) { return (fluid_->velocity_at(x + d * e) - fluid_->velocity_at(x - d * e)) * (0.5 / d); };
+    const Vec3 dx = du({1, 0, 0}), dy = du({0, 1, 0}), dz = du({0, 0, 1});  // d u / d x_k
+    flow_w_[i] = {0.5 * (dy.z - dz.y), 0.5 * (dz.x - dx.z), 0.5 * (dx.y - dy.x)};
+  }
+}
 
 std::vector<int> Simulation::contact_counts() const {
   std::vector<int> n(p_.size(), 0);

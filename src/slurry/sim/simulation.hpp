@@ -109,6 +109,7 @@ class Simulation {
   void evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt);
   void advance(PairTally* pair_tally, WallTally* wall_tally);
   void rebuild_neighbors();
+  void sample_lubrication_flow();  // u_e and (1/2) curl u_e at each particle (frame "flow", resolved)
 
   Case case_;
   InteractionModel model_;
@@ -133,6 +134,7 @@ class Simulation {
   int profile_bins_ = 1;
   StepTimers timers_;
   double max_exchange_residual_ = 0;
+  std::vector<Vec3> flow_u_, flow_w_;  // work arrays of sample_lubrication_flow (recomputed each step)
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 
