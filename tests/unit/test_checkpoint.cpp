@@ -26,6 +26,7 @@
 #include "slurry/sim/run_checkpoint.hpp"
 #include "slurry/sim/simulation.hpp"
 #include "slurry/sim/simulation_checkpoint.hpp"
+#include "support/run_binary.hpp"
 
 using namespace slurry;
 namespace fs = std::filesystem;
@@ -197,20 +198,8 @@ TEST(CheckpointFile, OtherVersionsAndFormatsAreRefused) {
 
 namespace {
 
-struct Outcome {
-  int status;
-  std::string output;
-};
-
-Outcome run_slurry(const std::string& args) {
-  const std::string cmd = std::string(SLURRY_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
-  const int st = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using test::Outcome;
+using test::run_slurry;
 
 // summary.json without the wall-clock fields.
 nlohmann::json summary_without_timing(const fs::path& dir) {

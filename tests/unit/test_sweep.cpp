@@ -19,6 +19,7 @@
 
 #include "slurry/campaign/sweep.hpp"
 #include "slurry/core/error.hpp"
+#include "support/run_binary.hpp"
 
 using namespace slurry;
 namespace fs = std::filesystem;
@@ -69,20 +70,8 @@ std::string read(const fs::path& file) {
   return ss.str();
 }
 
-struct Outcome {
-  int status;
-  std::string output;
-};
-
-Outcome run_slurry(const std::string& args) {
-  const std::string cmd = std::string(SLURRY_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[512];
-  while (pipe && fgets(buf, sizeof buf, pipe)) out += buf;
-  const int st = pipe ? pclose(pipe) : -1;
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using test::Outcome;
+using test::run_slurry;
 
 int count(const std::string& s, const std::string& what) {
   int n = 0;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "slurry/analysis/scales.hpp"
+#include "slurry/core/toml_describe.hpp"
 #include "slurry/core/error.hpp"
 
 namespace slurry {
@@ -22,16 +23,6 @@ const char* kFileShape =
     "(\"particles.volume_fraction\" = [0.40, 0.45]) with an optional mode = \"product\" | \"zip\", and an "
     "optional output = \"folder\"";
 
-std::string describe(const toml::node& n) {
-  std::ostringstream os;
-  if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
-  else if (n.is_array()) os << *n.as_array();
-  else if (n.is_table()) os << "{table}";
-  else n.visit([&os](const auto& v) {
-    if constexpr (toml::is_value<decltype(v)>) os << v;
-  });
-  return os.str();
-}
 
 std::string quote_toml(const std::string& s) {
   std::string out = "\"";

@@ -12,10 +12,22 @@
 #include <toml++/toml.h>
 
 #include "slurry/core/case.hpp"
+#include "slurry/core/toml_describe.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/core/units.hpp"
 
 namespace slurry {
+std::string describe(const toml::node& n) {
+  std::ostringstream os;
+  if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
+  else if (n.is_array()) os << *n.as_array();
+  else if (n.is_table()) os << "{table}";
+  else n.visit([&os](const auto& v) {
+    if constexpr (toml::is_value<decltype(v)>) os << v;
+  });
+  return os.str();
+}
+
 namespace {
 
 using Setter = std::function<void(Case&, const toml::node&, const std::string&)>;
@@ -27,16 +39,6 @@ struct Param {
   Getter get;
 };
 
-std::string describe(const toml::node& n) {
-  std::ostringstream os;
-  if (n.is_string()) os << '"' << *n.value<std::string>() << '"';
-  else if (n.is_array()) os << *n.as_array();
-  else if (n.is_table()) os << "{table}";
-  else n.visit([&os](const auto& v) {
-    if constexpr (toml::is_value<decltype(v)>) os << v;
-  });
-  return os.str();
-}
 
 std::string num(double v) {
   if (v == 0) return "0.0";

@@ -114,15 +114,6 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   fs::create_directories(opt.out);
   write_file_atomically(opt.out / "case.toml", to_toml(c));
 
-  // Short names for the accumulators used below (they live in acc, which is checkpointed whole).
-  auto& profile = acc.profile;
-  auto& timeseries = acc.timeseries;
-  auto& w_total = acc.w_total;
-  auto& w_fluid = acc.w_fluid;
-  auto& w_contact = acc.w_contact;
-  auto& w_repulsion = acc.w_repulsion;
-  auto& w_lubrication = acc.w_lubrication;
-  auto& w_wall = acc.w_wall;
   const auto t0 = Clock::now();
   const double wall_before = acc.wall_seconds;
   // fatal = false (the periodic ones): a failure is reported and the run goes on.
@@ -160,12 +151,6 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
                              sim.particles().size(), total_steps, dt, c.run.strain, threads);
 
-  auto& samples_written = acc.samples_written;
-  auto& hbar_num = acc.hbar_num;
-  auto& hbar_den = acc.hbar_den;
-  auto& separation_range = acc.separation_range;
-  auto& sep_count = acc.sep_count;
-  auto& sep_force = acc.sep_force;
   const long first_step = acc.step + 1;
   std::string stopped_by;  // why the loop stopped early (a signal, --stop-after-steps)
   int stop_status = 0;
@@ -201,32 +186,32 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
                smp.strain >= c.output.profile_snapshots[acc.snapshots_written] - 1e-9)
           ++acc.snapshots_written;
       }
-      timeseries += timeseries_row(smp, v);
+      acc.timeseries += timeseries_row(smp, v);
       // Rewritten every 100 samples, so an interrupted or failed run keeps its history.
-      if (++samples_written % 100 == 0) write_file_atomically(opt.out / "timeseries.csv", timeseries);
+      if (++acc.samples_written % 100 == 0) write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);
       if (smp.strain >= c.run.average_from) {
-        w_total.push_back(v.total());
-        w_fluid.push_back(v.fluid);
-        w_contact.push_back(v.contact);
-        w_repulsion.push_back(v.repulsion);
-        w_lubrication.push_back(v.lubrication);
-        w_wall.push_back(v.wall);
+        acc.w_total.push_back(v.total());
+        acc.w_fluid.push_back(v.fluid);
+        acc.w_contact.push_back(v.contact);
+        acc.w_repulsion.push_back(v.repulsion);
+        acc.w_lubrication.push_back(v.lubrication);
+        acc.w_wall.push_back(v.wall);
         acc.w_wall_bottom.push_back(v.wall_bottom);
         if (smp.has_field) {
           acc.w_field.push_back(v.field);
           acc.w_field_ratio.push_back(v.field_ratio);
           acc.field.add(smp.field, smp.fluid_shear_layers);
         }
-        profile.add_sample(sim.particles());
-        profile.add_stress(smp.bin_shear);
-        hbar_num += smp.hbar_num;
-        hbar_den += smp.hbar_den;
-        separation_range = smp.separation_range;
-        sep_count.resize(smp.separation_count.size(), 0.0);
-        sep_force.resize(smp.separation_force.size(), 0.0);
-        for (std::size_t k = 0; k < sep_count.size(); ++k) {
-          sep_count[k] += smp.separation_count[k];
-          sep_force[k] += smp.separation_force[k];
+        acc.profile.add_sample(sim.particles());
+        acc.profile.add_stress(smp.bin_shear);
+        acc.hbar_num += smp.hbar_num;
+        acc.hbar_den += smp.hbar_den;
+        acc.separation_range = smp.separation_range;
+        acc.sep_count.resize(smp.separation_count.size(), 0.0);
+        acc.sep_force.resize(smp.separation_force.size(), 0.0);
+        for (std::size_t k = 0; k < acc.sep_count.size(); ++k) {
+          acc.sep_count[k] += smp.separation_count[k];
+          acc.sep_force[k] += smp.separation_force[k];
         }
       }
     } else {
@@ -261,12 +246,12 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     }
   }
   } catch (const std::exception&) {
-    write_file_atomically(opt.out / "timeseries.csv", timeseries);  // what there is, for diagnosis
+    write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);  // what there is, for diagnosis
     throw;
   }
   if (!stopped_by.empty()) {
     save_checkpoint(stopped_by, true);
-    write_file_atomically(opt.out / "timeseries.csv", timeseries);
+    write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);
     throw RunInterrupted(
         fmt::format("stopped by {} at strain {:.6g} (step {} of {}); the checkpoint and timeseries.csv are in {}; "
                     "continue with: slurry run CASE --out {} --restart",
@@ -276,8 +261,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   save_checkpoint("end", true);
   const double wall_seconds = acc.wall_seconds;
 
-  const MeanWithError tot = block_average(w_total), fl = block_average(w_fluid), co = block_average(w_contact),
-                      re = block_average(w_repulsion), lu = block_average(w_lubrication), wa = block_average(w_wall);
+  const MeanWithError tot = block_average(acc.w_total), fl = block_average(acc.w_fluid), co = block_average(acc.w_contact),
+                      re = block_average(acc.w_repulsion), lu = block_average(acc.w_lubrication), wa = block_average(acc.w_wall);
   RunResult r;
   r.eta_r = tot.mean;
   r.eta_r_err = tot.error;
@@ -330,14 +315,14 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   j["shear_rate"] = gd;
   j["rate_ratio"] = scales.rate_ratio > 0 ? nlohmann::json(scales.rate_ratio) : nlohmann::json(nullptr);
   // Eq. (61): force-weighted mean surface gap of the repulsive pairs over the averaging window.
-  j["h_bar"] = hbar_den > 0 ? nlohmann::json(hbar_num / hbar_den) : nlohmann::json(nullptr);
+  j["h_bar"] = acc.hbar_den > 0 ? nlohmann::json(acc.hbar_num / acc.hbar_den) : nlohmann::json(nullptr);
   j["n_particles"] = r.n_particles;
   j["n_per_species"] = scales.n_per_species;
   j["steps"] = total_steps;
   j["time_step"] = dt;
   j["strain"] = sim.strain();
   j["average_from"] = c.run.average_from;
-  j["samples_averaged"] = w_total.size();
+  j["samples_averaged"] = acc.w_total.size();
   j["wall_seconds"] = wall_seconds;
   j["particle_steps_per_second"] = r.particle_steps_per_second;
   j["threads"] = threads;
@@ -354,7 +339,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   // Fluid columns of profiles.csv: the imposed flow, or (resolved) the time averages over the
   // window of the grid's layers (the layer holding each bin's centre), with the field columns.
   std::vector<double> fluid_ux(bins), fluid_tau(bins, sim.bg_relative_viscosity() * eta * gd);
-  for (int b = 0; b < bins; ++b) fluid_ux[b] = sim.fluid_velocity_x(profile.z_center(b));
+  for (int b = 0; b < bins; ++b) fluid_ux[b] = sim.fluid_velocity_x(acc.profile.z_center(b));
   const FieldProfile* field = sim.resolved() && !acc.field.empty() ? &acc.field : nullptr;
   if (field) {
     for (int b = 0; b < bins; ++b) {
@@ -363,16 +348,16 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       fluid_tau[b] = field->fluid_shear_stress(k);
     }
   }
-  write_file_atomically(opt.out / "timeseries.csv", timeseries);
-  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd, field));
-  if (!sep_count.empty() && separation_range > 0) {
+  write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);
+  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(acc.profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd, field));
+  if (!acc.sep_count.empty() && acc.separation_range > 0) {
     // separations.csv: the gaps of the repulsive pairs, h (bin centre, m), the mean number of
     // pairs per sample in the bin, and the mean |f^i| (N) per sample in the bin.
     std::string sep = "h,pairs_per_sample,repulsive_force_per_sample\n";
-    const double dh = separation_range / static_cast<double>(sep_count.size());
-    const double ns = static_cast<double>(std::max<std::size_t>(1, w_total.size()));
-    for (std::size_t k = 0; k < sep_count.size(); ++k)
-      sep += fmt::format("{:.6g},{:.6g},{:.6g}\n", (static_cast<double>(k) + 0.5) * dh, sep_count[k] / ns, sep_force[k] / ns);
+    const double dh = acc.separation_range / static_cast<double>(acc.sep_count.size());
+    const double ns = static_cast<double>(std::max<std::size_t>(1, acc.w_total.size()));
+    for (std::size_t k = 0; k < acc.sep_count.size(); ++k)
+      sep += fmt::format("{:.6g},{:.6g},{:.6g}\n", (static_cast<double>(k) + 0.5) * dh, acc.sep_count[k] / ns, acc.sep_force[k] / ns);
     write_file_atomically(opt.out / "separations.csv", sep);
   }
   write_file_atomically(opt.out / "summary.json", j.dump(2) + "\n");
