@@ -65,7 +65,7 @@ void add_run_command(CLI::App& app) {
     else
       std::cout << fmt::format("relative viscosity eta_r = {:.4g} (no error bar: fewer than 4 samples averaged)\n", r.eta_r);
 
-    std::cout << fmt::format("  contributions: fluid (Batchelor-Green) {:.4g}, contact {:.4g}, repulsion {:.4g}, "
+    std::cout << fmt::format("  contributions: fluid {:.4g}, contact {:.4g}, repulsion {:.4g}, "
                              "lubrication {:.4g}\n",
                              r.fluid, r.contact, r.repulsion, r.lubrication);
     std::cout << fmt::format("  from the top-wall stress: {:.4g}\n", r.eta_r_wall);

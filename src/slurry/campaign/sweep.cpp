@@ -430,7 +430,9 @@ std::string sweep_csv(const std::vector<SweepAxis>& axes, const std::vector<Swee
   for (const auto& a : axes) out += "," + csv_cell(a.key);
   out += ",status,exit_code,eta_r,eta_r_err";
   for (const char* c : contributions) out += fmt::format(",eta_{0},eta_{0}_err", c);
-  out += ",eta_r_wall,eta_r_wall_err,h_bar,rate_ratio,phi,n_particles,wall_seconds,dir\n";
+  out += ",eta_r_wall,eta_r_wall_err,eta_r_wall_bottom,eta_r_wall_bottom_err,eta_r_field,eta_r_field_err,"
+         "eta_r_first_half,eta_r_first_half_err,eta_r_second_half,eta_r_second_half_err,h_bar,rate_ratio,phi,"
+         "n_particles,wall_seconds,dir\n";
   for (const auto& r : rows) {
     out += csv_cell(r.run->name);
     for (const auto& v : r.run->values) out += "," + value_cell(v);
@@ -439,7 +441,9 @@ std::string sweep_csv(const std::vector<SweepAxis>& axes, const std::vector<Swee
     out += "," + number_cell(at(s, "eta_r")) + "," + number_cell(at(s, "eta_r_err"));
     for (const char* c : contributions)
       out += "," + number_cell(at(s, "contributions", c)) + "," + number_cell(at(s, "contributions_err", c));
-    for (const char* f : {"eta_r_wall", "eta_r_wall_err", "h_bar", "rate_ratio", "phi", "n_particles", "wall_seconds"})
+    for (const char* f : {"eta_r_wall", "eta_r_wall_err", "eta_r_wall_bottom", "eta_r_wall_bottom_err", "eta_r_field",
+                          "eta_r_field_err", "eta_r_first_half", "eta_r_first_half_err", "eta_r_second_half",
+                          "eta_r_second_half_err", "h_bar", "rate_ratio", "phi", "n_particles", "wall_seconds"})
       out += "," + number_cell(at(s, f));
     out += "," + csv_cell("runs/" + r.run->name) + "\n";
   }
