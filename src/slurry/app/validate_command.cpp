@@ -34,6 +34,7 @@ void add_validate_command(CLI::App& app) {
   cmd->callback([o] {
     std::vector<ValidationCase> all = dem_validation_cases();
     for (auto& c : fluid_validation_cases()) all.push_back(std::move(c));
+    for (auto& c : campaign_validation_cases()) all.push_back(std::move(c));
     if (o->list) {
       for (const auto& c : all) std::cout << fmt::format("{:<18} {}{}\n", c.name, c.description, c.long_only ? " (--long)" : "");
       return;

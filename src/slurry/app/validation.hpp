@@ -30,6 +30,7 @@ struct ValidationCase {
 // Each group of cases lives in its own file (validate_<group>.cpp) and is listed here.
 std::vector<ValidationCase> fluid_validation_cases();
 std::vector<ValidationCase> dem_validation_cases();
+std::vector<ValidationCase> campaign_validation_cases();  // long ones (--long)
 
 // Writes result.json into dir (atomically) for one result.
 void write_result_json(const std::filesystem::path& dir, const ValidationResult& r);
