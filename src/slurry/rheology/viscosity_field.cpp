@@ -61,7 +61,7 @@ ViscosityField viscosity_field(const ViscosityFieldInput& in) {
   for (auto* v : {&out.layer_eta, &out.layer_shear_rate, &out.layer_fluid_shear_rate, &out.layer_suspension_shear_rate,
                   &out.layer_fluid_ux, &out.layer_solid_ux, &out.layer_phi})
     v->assign(in.nz, 0.0);
-  std::vector<double> layer_eta_cells(in.nz, 0.0), layer_solid(in.nz, 0.0);
+  std::vector<double> layer_eta_cells(in.nz, 0.0);
   double sum_eta = 0, sum_work = 0, sum_gg = 0;
   long n_eta = 0;
   for (int k = 0; k < in.nz; ++k)
@@ -104,7 +104,6 @@ ViscosityField viscosity_field(const ViscosityFieldInput& in) {
         out.layer_suspension_shear_rate[k] += gm[2][0];
         out.layer_fluid_ux[k] += in.fluid_velocity[c].x;
         out.layer_solid_ux[k] += phi * in.solid_velocity[c].x;
-        layer_solid[k] += phi;
         out.layer_phi[k] += phi;
       }
   const double per_layer = static_cast<double>(in.nx) * in.ny;
@@ -114,7 +113,8 @@ ViscosityField viscosity_field(const ViscosityFieldInput& in) {
     out.layer_fluid_shear_rate[k] /= per_layer;
     out.layer_suspension_shear_rate[k] /= per_layer;
     out.layer_fluid_ux[k] /= per_layer;
-    out.layer_solid_ux[k] = layer_solid[k] > 0 ? out.layer_solid_ux[k] / layer_solid[k] : 0.0;
+    // solid-volume weighted: the sum of phi over the layer is layer_phi before its division
+    out.layer_solid_ux[k] = out.layer_phi[k] > 0 ? out.layer_solid_ux[k] / out.layer_phi[k] : 0.0;
     out.layer_phi[k] /= per_layer;
   }
   out.mean_eta = n_eta > 0 ? sum_eta / static_cast<double>(n_eta) : std::numeric_limits<double>::quiet_NaN();

@@ -175,13 +175,15 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       v.field_ratio = smp.has_field ? smp.field.ratio_eta : std::nan("");
       // Instantaneous layer profiles at the strains asked for (Fig. 2): the first sample at or
       // past each.
-      if (smp.has_field && acc.snapshots_written < static_cast<long>(c.output.profile_snapshots.size()) &&
-          smp.strain >= c.output.profile_snapshots[acc.snapshots_written] - 1e-9) {
-        write_file_atomically(opt.out / fmt::format("profiles_strain_{:g}.csv", c.output.profile_snapshots[acc.snapshots_written]),
+      // Several strains passed within one sample interval share that one file (the first's name).
+      const auto& snaps = c.output.profile_snapshots;
+      const auto due = [&] {
+        return acc.snapshots_written < static_cast<long>(snaps.size()) && smp.strain >= snaps[acc.snapshots_written] - 1e-9;
+      };
+      if (smp.has_field && due()) {
+        write_file_atomically(opt.out / fmt::format("profiles_strain_{:g}.csv", snaps[acc.snapshots_written]),
                               field_snapshot_csv(smp.field, c.domain.size.z, smp.strain, gd, c.top_wall_velocity()));
-        while (acc.snapshots_written < static_cast<long>(c.output.profile_snapshots.size()) &&
-               smp.strain >= c.output.profile_snapshots[acc.snapshots_written] - 1e-9)
-          ++acc.snapshots_written;
+        while (due()) ++acc.snapshots_written;
       }
       acc.timeseries += timeseries_row(smp, v);
       // Rewritten every 100 samples, so an interrupted or failed run keeps its history.
