@@ -4,9 +4,13 @@
 // round-off at every coupling.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
 
 #include "slurry/core/case.hpp"
@@ -29,8 +33,18 @@ TEST(ResolvedShear, DemoCaseRunsStablyWithTheCoupledFluid) {
   std::ifstream ts(o.out / "timeseries.csv");
   std::string line;
   std::getline(ts, line);
+  // The max_overlap column, found by its name in the header.
+  const auto split = [](const std::string& row) {
+    std::vector<std::string> out;
+    std::stringstream in(row);
+    for (std::string f; std::getline(in, f, ',');) out.push_back(f);
+    return out;
+  };
+  const std::vector<std::string> names = split(line);
+  const auto k_overlap = std::find(names.begin(), names.end(), "max_overlap") - names.begin();
+  ASSERT_LT(k_overlap, static_cast<long>(names.size())) << line;
   double worst = 0;
-  while (std::getline(ts, line)) worst = std::max(worst, std::stod(line.substr(line.rfind(',') + 1)));
+  while (std::getline(ts, line)) worst = std::max(worst, std::stod(split(line)[k_overlap]));
   EXPECT_LT(worst, 2e-3);
 }
 

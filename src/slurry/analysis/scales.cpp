@@ -92,10 +92,29 @@ CaseScales compute_scales(const Case& c) {
 
   s.dt_dem = c.particles.time_step > 0 ? c.particles.time_step : 0.5 * s.dt_critical_min;
   s.dt_ratio = s.dt_dem / s.dt_critical_min;
+  for (auto& r : s.pairs) {
+    r.damping_number = (r.lubrication_damping + r.gamma_n) * s.dt_dem / r.m_eff;
+    if (r.damping_number > s.damping_number_max) {
+      s.damping_number_max = r.damping_number;
+      s.damping_number_pair = r.name;
+    }
+  }
   s.coupling_interval = std::max(1, static_cast<int>(std::lround(c.fluid.time_step / s.dt_dem)));
   s.steps = std::ceil(c.run.strain / (s.shear_rate * s.dt_dem));
   s.particle_steps = s.steps * static_cast<double>(s.n_particles);
   return s;
+}
+
+std::string damping_number_warning(const CaseScales& s) {
+  if (s.damping_number_max <= CaseScales::kDampingNumberLimit) return "";
+  return fmt::format(
+      "particles.time_step = {:.3g} s: the damping number (c + gamma_n) dt / m* = {:.3g} of the {} pair at the "
+      "lubrication inner cut-off is above {:g}; each pair alone is stable, but a particle pressed by several "
+      "lubricated neighbours is not: the lubrication stress alternates from step to step, a numerical mode that "
+      "the runs' windowed samples average out but do not remove (docs/physics.md, Deviations 17). A time step of "
+      "{:.3g} s or less avoids it",
+      s.dt_dem, s.damping_number_max, s.damping_number_pair, CaseScales::kDampingNumberLimit,
+      s.dt_dem * CaseScales::kDampingNumberLimit / s.damping_number_max);
 }
 
 void check_time_step(const Case& c, const CaseScales& s, bool force) {

@@ -17,6 +17,7 @@ struct PairReport {
   double k_n = 0, gamma_n = 0;
   double lubrication_damping = 0;  // c of Eq. (A19): 6 pi eta R*^2 / h_min (see docs/physics.md)
   double dt_critical_A19 = 0, dt_critical_A8 = 0;
+  double damping_number = 0;  // (c + gamma_n) dt / m*: the explicit step's damping per step
 };
 
 struct CaseScales {
@@ -30,6 +31,12 @@ struct CaseScales {
   double stokes_number = 0, stiffness_number = 0;     // = eq49_ii, eq49_iii
   double dt_dem = 0, dt_ratio = 0, dt_critical_min = 0;  // dt_ratio = dt / min dt_c(A19): Eq. (49) (iv)
   int coupling_interval = 1;  // DEM steps per fluid step
+  // Largest damping number of any pair. A particle pressed by several lubricated neighbours
+  // sums their dampers: above about 0.5 the explicit step lets the lubricated network alternate
+  // from step to step although each pair alone is stable (docs/physics.md, Deviations 17).
+  double damping_number_max = 0;
+  std::string damping_number_pair;
+  static constexpr double kDampingNumberLimit = 0.5;
   double steps = 0, particle_steps = 0;
   std::vector<PairReport> pairs;
 };
@@ -42,5 +49,9 @@ double resolve_time_step(const Case& c);
 // Refuses (InputError on particles.time_step) a time step at or above the smallest critical
 // step of Eq. (A19), unless `force`; then it only warns on stderr.
 void check_time_step(const Case& c, const CaseScales& s, bool force);
+
+// The warning for a damping number above CaseScales::kDampingNumberLimit ("" below it); `slurry
+// run` and `slurry check` print it, a sweep's validation does not (each run's log has it).
+std::string damping_number_warning(const CaseScales& s);
 
 }  // namespace slurry

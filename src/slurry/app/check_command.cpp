@@ -33,12 +33,14 @@ nlohmann::json to_json(const CaseScales& s, const Case& c) {
     pairs.push_back({{"name", p.name}, {"radii", p.radii}, {"wall", p.wall}, {"r_eff", p.r_eff}, {"m_eff", p.m_eff},
                      {"contact_gap", p.contact_gap}, {"k_n", p.k_n}, {"gamma_n", p.gamma_n},
                      {"lubrication_damping", p.lubrication_damping}, {"dt_critical_A19", p.dt_critical_A19},
-                     {"dt_critical_A8", p.dt_critical_A8}});
+                     {"dt_critical_A8", p.dt_critical_A8}, {"damping_number", p.damping_number}});
   j["pairs"] = pairs;
   j["dt_dem"] = s.dt_dem;
   j["dt_ratio"] = s.dt_ratio;
   j["dt_critical_min"] = s.dt_critical_min;
   j["coupling_interval"] = s.coupling_interval;
+  j["damping_number_max"] = s.damping_number_max;
+  j["damping_number_limit"] = CaseScales::kDampingNumberLimit;
   j["gamma_dot_star"] = s.gamma_dot_star > 0 ? nlohmann::json(s.gamma_dot_star) : nlohmann::json(nullptr);
   j["rate_ratio"] = s.rate_ratio > 0 ? nlohmann::json(s.rate_ratio) : nlohmann::json(nullptr);
   j["F0"] = s.F0;
@@ -69,6 +71,9 @@ void print_text(const CaseScales& s, const Case& c) {
                            s.eq49_i, s.eq49_ii, s.eq49_iii, s.dt_ratio);
   std::cout << fmt::format("DEM time step {:.4g} s; fluid time step {:.4g} s (coupling every {} steps)\n", s.dt_dem,
                            c.fluid.time_step, s.coupling_interval);
+  std::cout << fmt::format("damping number (c + gamma_n) dt/m*: {:.3g} ({} pair; the lubricated network stays smooth "
+                           "below about {:g})\n",
+                           s.damping_number_max, s.damping_number_pair, CaseScales::kDampingNumberLimit);
   if (s.F0 > 0)
     std::cout << fmt::format("repulsion: F0 = {:.4g} N, Debye length {:.4g} nm, gamma-dot* = {:.4g} 1/s (Eq. 52), "
                              "gamma-dot/gamma-dot* = {:.4g}\n",
@@ -149,15 +154,20 @@ void add_check_command(CLI::App& app) {
   cmd->callback([o] {
     const Case c = o->file.empty() ? apply_overrides(default_case(), o->sets) : load_case(o->file, o->sets);
     const CaseScales s = compute_scales(c);
+    const auto warn = [&] {
+      if (const std::string w = damping_number_warning(s); !w.empty()) std::cerr << "slurry: WARNING: " << w << "\n";
+    };
     if (o->json) {
       nlohmann::json j = to_json(s, c);
       check_time_step(c, s, o->force);
+      warn();
       if (o->measure > 0) j["measured"] = measure_throughput(c, o->measure, o->threads);
       std::cout << j.dump(2) << "\n";
       return;
     }
     print_text(s, c);
     check_time_step(c, s, o->force);
+    warn();
     if (o->measure > 0) print_measurement(measure_throughput(c, o->measure, o->threads), c);
   });
 }

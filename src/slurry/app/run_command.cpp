@@ -69,6 +69,7 @@ void add_run_command(CLI::App& app) {
                              "lubrication {:.4g}\n",
                              r.fluid, r.contact, r.repulsion, r.lubrication);
     std::cout << fmt::format("  from the top-wall stress: {:.4g}\n", r.eta_r_wall);
+    for (const auto& w : r.warnings) std::cerr << "slurry: WARNING: " << w << "\n";
     const double per_strain = r.wall_seconds / c.run.strain;
     std::cout << fmt::format("  wall time per unit strain {:.3g} s: 50 strains would take {:.3g} h at this speed\n",
                              per_strain, 50 * per_strain / 3600);

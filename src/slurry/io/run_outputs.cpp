@@ -11,19 +11,20 @@ std::string timeseries_header() {
          "eta_r_field,eta_r_field_ratio,"
          "sigma_xz_contact,sigma_xz_repulsion,sigma_xz_lubrication,sigma_xz_fluid,"
          "pressure_contact,pressure_repulsion,pressure_lubrication,"
-         "wall_top_shear,wall_bottom_shear,contacts_per_particle,wall_contacts,kinetic_energy,max_overlap\n";
+         "wall_top_shear,wall_bottom_shear,contacts_per_particle,wall_contacts,kinetic_energy,max_overlap,lubrication_alternation\n";
 }
 
 std::string timeseries_row(const StressSample& s, const ViscositySample& v) {
   auto pressure = [&](Contribution c) { return -(s.sigma[c](0, 0) + s.sigma[c](1, 1) + s.sigma[c](2, 2)) / 3.0; };
   const auto opt = [](double x) { return std::isfinite(x) ? fmt::format("{:.6g}", x) : std::string(); };
   return fmt::format("{:.6g},{:.9g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-                     "{:.6g},{:.6g},{:.6g},{:.6g},{},{:.6g},{:.6g}\n",
+                     "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g}\n",
                      s.strain, s.time, v.total(), v.fluid, v.contact, v.repulsion, v.lubrication, v.wall, v.wall_bottom,
                      opt(v.field), opt(v.field_ratio),
                      s.shear(kContact), s.shear(kRepulsion), s.shear(kLubrication), s.fluid_shear_stress,
                      pressure(kContact), pressure(kRepulsion), pressure(kLubrication), s.wall_top_shear,
-                     s.wall_bottom_shear, s.contacts_per_particle, s.wall_contacts, s.kinetic_energy, s.max_overlap);
+                     s.wall_bottom_shear, s.contacts_per_particle, s.wall_contacts, s.kinetic_energy, s.max_overlap,
+                     v.lubrication_alternation);
 }
 
 std::string profiles_csv(const SolidProfile& solid, const std::vector<double>& fluid_ux, double Lz,

@@ -20,6 +20,8 @@ struct ViscositySample {
   // Resolved fluid: the domain mean of the viscosity field (Eq. 47) and its rate-weighted ratio
   // (NaN when there is none: written as an empty field).
   double field = 0, field_ratio = 0;
+  // The step-to-step alternation of the lubrication stress over the sample's window (relative).
+  double lubrication_alternation = 0;
 };
 
 std::string timeseries_header();

@@ -55,6 +55,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   else omp_set_num_threads(default_run_threads(scales.n_particles, omp_get_num_procs()));
   check_time_step(c, scales, opt.force);
+  if (const std::string w = damping_number_warning(scales); !w.empty()) std::cerr << "slurry: WARNING: " << w << "\n";
 
   // Everything that can refuse the case (or the checkpoint it continues) happens before the
   // output folder is written to.
@@ -151,10 +152,20 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   const long first_step = acc.step + 1;
   std::string stopped_by;  // why the loop stopped early (a signal, --stop-after-steps)
   int stop_status = 0;
+  // Each sample averages the `window` steps ending at its sampling step (Simulation::
+  // sample_window); the steps before it in the window are tallied.
+  const long window = std::min<long>(sim.sample_window(), sample_every);
+  const auto in_window = [&](long s) {
+    const long to_sample = std::min(total_steps - s, (sample_every - s % sample_every) % sample_every);
+    return to_sample < window;
+  };
+  bool checkpoint_due = false;  // a periodic checkpoint waits for the open window to close
   try {
   InterruptGuard interrupt_guard;  // SIGINT/SIGTERM only set a flag, looked at after each step
   for (long s = first_step; s <= total_steps; ++s) {
-    if (s % sample_every == 0 || s == total_steps) {
+    if (s % sample_every != 0 && s != total_steps && in_window(s)) {
+      sim.step_tallied();
+    } else if (s % sample_every == 0 || s == total_steps) {
       const StressSample smp = sim.step_sampled();
       if (!finite_sample(smp))
         throw RuntimeFailure(fmt::format("the stress became non-finite at strain {:.4g} (step {}): the run is "
@@ -166,6 +177,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       v.contact = smp.shear(kContact) * norm;
       v.repulsion = smp.shear(kRepulsion) * norm;
       v.lubrication = smp.shear(kLubrication) * norm;
+      v.lubrication_alternation = smp.lubrication_alternation * norm;
       // Top-wall stress: particles' contact/lubrication on the wall plus the fluid's own stress
       // there (resolved), or the imposed eta_BG gamma-dot (prescribed).
       v.wall = (smp.wall_top_shear + (sim.resolved() ? smp.fluid_wall_top_shear : smp.fluid_shear_stress)) * norm;
@@ -196,6 +208,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
         acc.w_lubrication.push_back(v.lubrication);
         acc.w_wall.push_back(v.wall);
         acc.w_wall_bottom.push_back(v.wall_bottom);
+        acc.w_lubrication_alternation.push_back(v.lubrication_alternation);
         if (smp.has_field) {
           acc.w_field.push_back(v.field);
           acc.w_field_ratio.push_back(v.field_ratio);
@@ -229,8 +242,11 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     }
     acc.step = s;
     // End of the step: stop cleanly on a signal (or after --stop-after-steps), else checkpoint
-    // every output.checkpoint_every strain. The last step just finishes the run.
-    if (s < total_steps) {
+    // every output.checkpoint_every strain. The last step just finishes the run. Inside an open
+    // sampling window both wait for its end (at most sample_window() - 1 steps), so that a
+    // checkpoint never holds half a window.
+    if (checkpoint_every > 0 && s % checkpoint_every == 0) checkpoint_due = true;
+    if (s < total_steps && !sim.sampling_window_open()) {
       if (const int sig = interrupt_signal(); sig != 0) {
         stopped_by = signal_name(sig);
         stop_status = 128 + sig;
@@ -241,7 +257,10 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
         stop_status = kStopAfterStepsStatus;
         break;
       }
-      if (checkpoint_every > 0 && s % checkpoint_every == 0) save_checkpoint("periodic", false);
+      if (checkpoint_due) {
+        save_checkpoint("periodic", false);
+        checkpoint_due = false;
+      }
     }
   }
   } catch (const std::exception&) {

@@ -3,6 +3,7 @@
 // progress and the time left on stderr.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "slurry/core/case.hpp"
 
@@ -30,6 +31,8 @@ struct RunResult {
   double wall_seconds = 0;
   long steps = 0;
   std::size_t n_particles = 0;
+  double lubrication_alternation = 0;  // mean step-to-step alternation of the lubrication stress (relative)
+  std::vector<std::string> warnings;   // also in summary.json
   bool already_complete = false;  // restart of a finished run: nothing was done
 };
 

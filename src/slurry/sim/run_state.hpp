@@ -32,6 +32,9 @@ struct RunAccumulators {
   std::vector<double> w_field, w_field_ratio, w_wall_bottom;
   FieldProfile field;
   long snapshots_written = 0;
+  // The step-to-step alternation of the lubrication stress per sample in the window (relative;
+  // Simulation::step_sampled): a time step above the lubricated network's stability limit.
+  std::vector<double> w_lubrication_alternation;
   std::vector<double> vtk_times;  // time of each VTK frame written; frame k is vtk/particles_{k:06d}.vtu
 
   template <class Ar>
@@ -58,6 +61,7 @@ struct RunAccumulators {
     ar.array("w_wall_bottom", w_wall_bottom);
     ar.group("field", [&] { field.io(ar); });
     ar.value("snapshots_written", snapshots_written);
+    ar.array("w_lubrication_alternation", w_lubrication_alternation);
   }
 };
 

@@ -1,5 +1,8 @@
 #include "slurry/sim/run_summary.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -93,6 +96,26 @@ nlohmann::json run_summary(const Case& c, const CaseScales& scales, const Simula
                "stress of the particles plus the fluid's part; eta_r_field = the viscosity field of Eq. (47) "
                "averaged over the fluid cells (resolved fluid), eta_r_field_ratio = sum |tau_m:gd_m| / sum "
                "gd_m:gd_m over the cells";
+
+  // Sampling: each sample is the mean over a window of DEM steps (Simulation::sample_window).
+  // The lubrication stress alternating from step to step means the explicit step is above the
+  // stability limit of the lubricated network (docs/physics.md, Deviations 17): warn.
+  const long sample_every = std::max(1L, std::lround(c.output.every / (gd * dt)));
+  j["sample_window_steps"] = std::min<long>(sim.sample_window(), sample_every);
+  double alt = 0;
+  for (double v : acc.w_lubrication_alternation) alt += v;
+  if (!acc.w_lubrication_alternation.empty()) alt /= static_cast<double>(acc.w_lubrication_alternation.size());
+  r.lubrication_alternation = alt;
+  j["lubrication_alternation"] = alt;
+  if (alt > 0.05 * std::abs(tot.mean) && alt > 0)
+    r.warnings.push_back(fmt::format(
+        "the lubrication stress alternates from one DEM step to the next (mean amplitude {:.3g} in eta_r units, "
+        "against eta_r = {:.3g}): particles.time_step = {:.3g} s is above the stability limit of the lubricated "
+        "particle network. The samples average even windows of steps, which cancel the alternation in the means "
+        "(docs/physics.md, Deviations 17), but the trajectory carries this numerical mode: to remove it, halve "
+        "particles.time_step (`slurry check` prints the damping number)",
+        alt, tot.mean, dt));
+  j["warnings"] = r.warnings;
 
   // Convergence of the window (issue 6): eta_r over its first and second halves, each with its
   // own block error; they should agree within the errors for a converged average.

@@ -326,7 +326,7 @@ std::vector<int> Simulation::contact_counts() const {
   return n;
 }
 
-StressSample Simulation::step_sampled() {
+PairTally Simulation::fresh_pair_tally() const {
   PairTally pt;
   pt.resize_bins(profile_bins_, box_.L.z / profile_bins_);
   double range = 0;  // the histogram spans the largest repulsion range
@@ -338,12 +338,51 @@ StressSample Simulation::step_sampled() {
     const FluidGrid& g = fluid_->grid();
     pt.resize_cells({g.nx(), g.ny(), g.nz()}, {g.h(0), g.h(1), g.h(2)});
   }
+  return pt;
+}
+
+int Simulation::sample_window() const { return std::max(2, coupling_interval_ + coupling_interval_ % 2); }
+
+void Simulation::step_tallied() {
+  if (window_steps_ == 0) {
+    window_pairs_ = fresh_pair_tally();
+    window_walls_ = {};
+    window_alternating_ = 0;
+  }
+  PairTally pt = fresh_pair_tally();
   WallTally wt;
   advance(&pt, &wt);
+  window_pairs_ += pt;
+  window_walls_.force_bottom += wt.force_bottom;
+  window_walls_.force_top += wt.force_top;
+  window_walls_.contacts += wt.contacts;
+  window_alternating_ += (window_steps_ % 2 == 0 ? 1.0 : -1.0) * pt.virial[kLubrication](2, 0);
+  ++window_steps_;
+}
+
+StressSample Simulation::step_sampled() {
+  step_tallied();
+  PairTally pt = std::move(window_pairs_);
+  const WallTally wt = window_walls_;
+  const int nw = window_steps_;
+  window_steps_ = 0;
+  window_pairs_ = {};
+  // The window's mean: sums divided by its steps (max_overlap stays the window's largest).
+  const double inv = 1.0 / nw;
+  for (auto& t : pt.virial)
+    for (double& v : t.v) v *= inv;
+  for (double& v : pt.bin_shear) v *= inv;
+  for (double& v : pt.cell_virial) v *= inv;
+  pt.hbar_num *= inv;
+  pt.hbar_den *= inv;
+  for (double& v : pt.separation_count) v *= inv;
+  for (double& v : pt.separation_force) v *= inv;
   StressSample s;
   s.time = time_;
   s.strain = strain();
+  s.window_steps = nw;
   const double V = box_.L.x * box_.L.y * box_.L.z;
+  s.lubrication_alternation = std::abs(window_alternating_) * inv / V;
   for (int c = 0; c < kPairContributions; ++c)
     for (int k = 0; k < 9; ++k) s.sigma[c].v[k] = pt.virial[c].v[k] / V;
   s.fluid_shear_stress = bg_relative_viscosity() * case_.fluid.viscosity * shear_rate_;
@@ -385,14 +424,15 @@ StressSample Simulation::step_sampled() {
   s.bin_shear.resize(pt.bin_shear.size());
   for (std::size_t k = 0; k < pt.bin_shear.size(); ++k) s.bin_shear[k] = pt.bin_shear[k] / v_bin;
   const double area = box_.L.x * box_.L.y;
-  s.wall_top_shear = wt.force_top.x / area;
-  s.wall_bottom_shear = -wt.force_bottom.x / area;
-  s.contacts_per_particle = p_.size() ? 2.0 * static_cast<double>(pt.contacts) / static_cast<double>(p_.size()) : 0.0;
-  s.wall_contacts = wt.contacts;
+  s.wall_top_shear = wt.force_top.x * inv / area;
+  s.wall_bottom_shear = -wt.force_bottom.x * inv / area;
+  s.contacts_per_particle =
+      p_.size() ? 2.0 * static_cast<double>(pt.contacts) * inv / static_cast<double>(p_.size()) : 0.0;
+  s.wall_contacts = static_cast<double>(wt.contacts) * inv;
   s.max_overlap = pt.max_overlap;
   s.hbar_num = pt.hbar_num;
   s.hbar_den = pt.hbar_den;
-  s.separation_range = range;
+  s.separation_range = pt.separation_range;
   s.separation_count.assign(pt.separation_count.begin(), pt.separation_count.end());
   s.separation_force.assign(pt.separation_force.begin(), pt.separation_force.end());
   double ke = 0;

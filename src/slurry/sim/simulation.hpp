@@ -24,7 +24,8 @@ namespace slurry {
 class FluidSolver;
 class FluidParticleCoupling;
 
-// One sample of the stress by contribution (Pa) and bookkeeping, at a sampling step.
+// One sample of the stress by contribution (Pa) and bookkeeping: the pair and wall tallies are
+// averaged over the sampling window (the steps since the window opened, sampling step included).
 struct StressSample {
   double time = 0, strain = 0;
   std::array<Tensor3, kPairContributions> sigma{};  // pair virial / V, tension positive
@@ -32,7 +33,12 @@ struct StressSample {
   double wall_top_shear = 0, wall_bottom_shear = 0; // x-force of each wall on the particles / area
   double fluid_wall_top_shear = 0;                  // resolved fluid: its shear stress on the top wall
   double contacts_per_particle = 0;
-  long wall_contacts = 0;
+  double wall_contacts = 0;                         // particles touching a wall (window mean)
+  // Period-2 (step-to-step) alternation of the lubrication shear stress in the window (Pa):
+  // |sum_k (-1)^k sigma_zx,lub(k)| / steps. Zero for a smooth trajectory; large when the time
+  // step is above the stability limit of the lubricated particle network (docs/physics.md).
+  double lubrication_alternation = 0;
+  int window_steps = 1;                             // DEM steps averaged into this sample
   double kinetic_energy = 0;                        // of the velocity fluctuations, J
   double max_overlap = 0;                           // relative to the smaller radius
   // Pair shear stress sigma_zx per z-bin and contribution (Pa): bin_shear[b * 3 + c].
@@ -67,7 +73,15 @@ class Simulation {
   static Packing make_packing(const Case& c);
 
   void step();                  // one DEM step
-  StressSample step_sampled();  // one DEM step, tallying the stresses at its force evaluation
+  // Sampling window: the stress of a sample is the mean over `sample_window()` consecutive DEM
+  // steps, not one step, so that it does not alias with motions periodic in the step: the fluid
+  // coupling interval, and the step-to-step alternation of an over-stiff lubricated network
+  // (docs/physics.md, Deviations 17). step_tallied() is a DEM step inside an open window;
+  // step_sampled() is the window's last step and returns the window's mean.
+  void step_tallied();
+  StressSample step_sampled();
+  int sample_window() const;    // the coupling interval rounded up to an even number (>= 2)
+  bool sampling_window_open() const { return window_steps_ > 0; }  // no checkpoint while open
 
   const Case& config() const { return case_; }
   const ParticleSet& particles() const { return p_; }
@@ -134,6 +148,13 @@ class Simulation {
   int profile_bins_ = 1;
   StepTimers timers_;
   double max_exchange_residual_ = 0;
+  // The open sampling window: summed tallies, the alternating sum of the lubrication shear
+  // stress, the steps in it. Empty between windows (checkpoints are written only then).
+  PairTally window_pairs_;
+  WallTally window_walls_;
+  double window_alternating_ = 0;
+  int window_steps_ = 0;
+  PairTally fresh_pair_tally() const;
   std::vector<Vec3> flow_u_, flow_w_;  // work arrays of sample_lubrication_flow (recomputed each step)
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
