@@ -1,6 +1,7 @@
-// Long validation cases (`slurry validate --long`): the box-size test of the campaigns (issue 6)
-// as one unattended, resumable command. The runs are ordinary `slurry run` folders under
-// OUT/box_height/, continued from their checkpoints if interrupted, reused once finished.
+// Long validation cases (`slurry validate --long`), subsets of the campaigns of issue 6 as
+// unattended, resumable commands: the box-size test (OUT/box_height/) and three points of the
+// Fig. 5 rate sweep (OUT/rate_sweep/). The runs are ordinary `slurry run` folders, continued from
+// their checkpoints if interrupted, reused once finished.
 #include <fmt/format.h>
 
 #include <cmath>
@@ -19,13 +20,7 @@ namespace fs = std::filesystem;
 
 // The campaign's case (examples/box_size/base.toml, shorter): phi = 0.55, mu = 1, non-repulsive,
 // lubrication, resolved fluid on 30 um cells, 3000 1/s, 12 strains averaged over 4-12.
-nlohmann::json campaign_run(const fs::path& dir, double Lz_um) {
-  const int nz = static_cast<int>(std::lround(Lz_um / 30.0));
-  const Case c = apply_overrides(
-      Case{}, {"run.strain=12", "run.average_from=4", fmt::format("domain.size=[\"60 um\", \"60 um\", \"{:g} um\"]", Lz_um),
-               fmt::format("domain.cells=[2, 2, {}]", nz), "domain.shear_rate=\"3000 1/s\"", "particles.volume_fraction=0.55",
-               "particles.friction=1.0", "lubrication.enabled=true", "fluid.model=resolved", "output.every=0.02",
-               "output.checkpoint_every=1.0"});
+nlohmann::json run_or_reuse(const fs::path& dir, const Case& c) {
   if (!fs::exists(dir / "summary.json")) {
     RunOptions o;
     o.out = dir;
@@ -37,7 +32,32 @@ nlohmann::json campaign_run(const fs::path& dir, double Lz_um) {
   return nlohmann::json::parse(in);
 }
 
+nlohmann::json campaign_run(const fs::path& dir, double Lz_um) {
+  const int nz = static_cast<int>(std::lround(Lz_um / 30.0));
+  return run_or_reuse(
+      dir, apply_overrides(Case{}, {"run.strain=12", "run.average_from=4",
+                                    fmt::format("domain.size=[\"60 um\", \"60 um\", \"{:g} um\"]", Lz_um),
+                                    fmt::format("domain.cells=[2, 2, {}]", nz), "domain.shear_rate=\"3000 1/s\"",
+                                    "particles.volume_fraction=0.55", "particles.friction=1.0", "lubrication.enabled=true",
+                                    "fluid.model=resolved", "output.every=0.02", "output.checkpoint_every=1.0"}));
+}
+
+// One point of examples/campaign/fig5.toml: phi 0.55, mu 1, repulsive (Debye length 0.05 a =
+// 0.2958 um), gamma-dot/gamma-dot* = x through F0, 500 1/s, 60 x 60 x 360 um, resolved, 8 strains.
+nlohmann::json rate_sweep_run(const fs::path& dir, double x) {
+  return run_or_reuse(
+      dir, apply_overrides(Case{}, {"run.strain=8", "run.average_from=3", "domain.size=[\"60 um\", \"60 um\", \"360 um\"]",
+                                    "domain.cells=[2, 2, 12]", "domain.shear_rate=\"500 1/s\"",
+                                    "particles.volume_fraction=0.55", "particles.friction=1.0", "lubrication.enabled=true",
+                                    "fluid.model=resolved", "repulsion.enabled=true", "repulsion.debye_length=\"0.2958 um\"",
+                                    fmt::format("repulsion.rate_ratio={:g}", x), "output.every=0.02",
+                                    "output.checkpoint_every=1.0"}));
+}
+
 double num(const nlohmann::json& j, const char* k) { return j[k].is_number() ? j[k].get<double>() : std::nan(""); }
+double contribution(const nlohmann::json& j, const char* k) {
+  return j["contributions"][k].is_number() ? j["contributions"][k].get<double>() : std::nan("");
+}
 
 ValidationResult halves(const std::string& name, const nlohmann::json& j) {
   const double a = num(j, "eta_r_first_half"), b = num(j, "eta_r_second_half");
@@ -79,12 +99,78 @@ std::vector<ValidationResult> box_height(const fs::path& out) {
   return res;
 }
 
+// Momentum balance of a run: the bulk stress and the top wall's agree within two combined errors.
+ValidationResult bulk_vs_wall(const std::string& name, const nlohmann::json& j) {
+  ValidationResult r;
+  r.name = name;
+  r.metric = "|eta_r(bulk) - eta_r(top wall)|, in combined standard errors (upper bound)";
+  r.value = std::abs(num(j, "eta_r") - num(j, "eta_r_wall")) / std::hypot(num(j, "eta_r_err"), num(j, "eta_r_wall_err"));
+  r.expected = 0;
+  r.tolerance = 2;
+  r.passed = std::isfinite(r.value) && r.value <= r.tolerance;
+  r.detail = fmt::format("bulk {:.4g} +- {:.2g}, top wall {:.4g} +- {:.2g}, bottom wall {:.4g}", num(j, "eta_r"),
+                         num(j, "eta_r_err"), num(j, "eta_r_wall"), num(j, "eta_r_wall_err"), num(j, "eta_r_wall_bottom"));
+  return r;
+}
+
+// The paper's Fig. 5 (Sec. VI.A) in three points, x = 0.1, 1, 10: the repulsive contribution
+// dominates below x = 1 and the contact one above it ("the crossover value of x = 1"), and the
+// viscosity grows from x = 1 to x = 10 (the shear-thickening, transitional regime).
+std::vector<ValidationResult> rate_sweep(const fs::path& out) {
+  const nlohmann::json lo = rate_sweep_run(out / "x0.1", 0.1), mid = rate_sweep_run(out / "x1", 1.0),
+                       hi = rate_sweep_run(out / "x10", 10.0);
+  std::vector<ValidationResult> res;
+  const auto ratio = [](const nlohmann::json& j) { return contribution(j, "contact") / contribution(j, "repulsion"); };
+  ValidationResult r;
+  r.name = "rate_sweep/repulsion_dominates_at_x0.1";
+  r.metric = "contact / repulsive contribution at gamma-dot/gamma-dot* = 0.1 (upper bound; paper: repulsion dominates)";
+  r.value = ratio(lo);
+  r.expected = 0;
+  r.tolerance = 1;
+  r.passed = std::isfinite(r.value) && r.value < r.tolerance;
+  r.detail = fmt::format("contact {:.4g}, repulsion {:.4g}, lubrication {:.4g}, fluid {:.4g}; eta_r {:.4g} +- {:.2g}",
+                         contribution(lo, "contact"), contribution(lo, "repulsion"), contribution(lo, "lubrication"),
+                         contribution(lo, "fluid"), num(lo, "eta_r"), num(lo, "eta_r_err"));
+  res.push_back(r);
+  r.name = "rate_sweep/contact_dominates_at_x10";
+  r.metric = "repulsive / contact contribution at gamma-dot/gamma-dot* = 10 (upper bound; paper: contact dominates)";
+  r.value = 1 / ratio(hi);
+  r.passed = std::isfinite(r.value) && r.value < r.tolerance;
+  r.detail = fmt::format("contact {:.4g}, repulsion {:.4g}, lubrication {:.4g}, fluid {:.4g}; eta_r {:.4g} +- {:.2g}",
+                         contribution(hi, "contact"), contribution(hi, "repulsion"), contribution(hi, "lubrication"),
+                         contribution(hi, "fluid"), num(hi, "eta_r"), num(hi, "eta_r_err"));
+  res.push_back(r);
+  r.name = "rate_sweep/thickening_x1_to_x10";
+  r.metric = "(eta_r(x = 10) - eta_r(x = 1)) in combined standard errors (lower bound 2; paper: shear thickening)";
+  r.value = (num(hi, "eta_r") - num(mid, "eta_r")) / std::hypot(num(hi, "eta_r_err"), num(mid, "eta_r_err"));
+  r.expected = 0;
+  r.tolerance = 2;
+  r.passed = std::isfinite(r.value) && r.value > r.tolerance;
+  r.detail = fmt::format("eta_r(1) = {:.4g} +- {:.2g}, eta_r(10) = {:.4g} +- {:.2g}", num(mid, "eta_r"), num(mid, "eta_r_err"),
+                         num(hi, "eta_r"), num(hi, "eta_r_err"));
+  res.push_back(r);
+  for (const auto& [tag, j] : {std::pair{"x0.1", &lo}, std::pair{"x1", &mid}, std::pair{"x10", &hi}}) {
+    res.push_back(bulk_vs_wall(fmt::format("rate_sweep/{}_bulk_vs_wall", tag), *j));
+    res.push_back(halves(fmt::format("rate_sweep/{}_window", tag), *j));
+  }
+  for (const auto& v : res) {
+    const fs::path d = out / v.name.substr(v.name.find('/') + 1);
+    fs::create_directories(d);
+    write_result_json(d, v);
+  }
+  return res;
+}
+
 }  // namespace
 
 std::vector<ValidationCase> campaign_validation_cases() {
   return {{"box_height",
            "the campaign box: phi 0.55, mu 1 in Lz = 360 vs 720 um within 10%, converged windows (resolved; ~20 min)",
-           true, box_height}};
+           true, box_height},
+          {"rate_sweep",
+           "Fig. 5 at x = 0.1, 1, 10 (phi 0.55, mu 1, Debye 0.05 a, 500 1/s): repulsion/contact crossover, thickening, "
+           "bulk = walls, converged windows (resolved; ~40 min)",
+           true, rate_sweep}};
 }
 
 }  // namespace slurry
