@@ -209,8 +209,8 @@ TEST(Sweep, CsvColumns) {
             "name,particles.radii,fluid.model,status,exit_code,eta_r,eta_r_err,eta_fluid,eta_fluid_err,eta_lubrication,"
             "eta_lubrication_err,eta_contact,eta_contact_err,eta_repulsion,eta_repulsion_err,eta_r_wall,eta_r_wall_err,"
             "eta_r_wall_bottom,eta_r_wall_bottom_err,eta_r_field,eta_r_field_err,eta_r_first_half,eta_r_first_half_err,"
-            "eta_r_second_half,eta_r_second_half_err,h_bar,rate_ratio,phi,n_particles,wall_seconds,dir");
-  EXPECT_EQ(line, "a5um-7um_fluid-none,\"[\"\"5 um\"\", \"\"7 um\"\"]\",none,done,0,2.5,,1.5,0.01,,,1,,,,2.4,,,,,,,,,,,,0.3,150,1.25,"
+            "eta_r_second_half,eta_r_second_half_err,h_bar,lubrication_alternation,rate_ratio,phi,n_particles,wall_seconds,dir");
+  EXPECT_EQ(line, "a5um-7um_fluid-none,\"[\"\"5 um\"\", \"\"7 um\"\"]\",none,done,0,2.5,,1.5,0.01,,,1,,,,2.4,,,,,,,,,,,,,0.3,150,1.25,"
                   "runs/a5um-7um_fluid-none");
 }
 

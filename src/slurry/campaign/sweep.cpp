@@ -431,7 +431,7 @@ std::string sweep_csv(const std::vector<SweepAxis>& axes, const std::vector<Swee
   out += ",status,exit_code,eta_r,eta_r_err";
   for (const char* c : contributions) out += fmt::format(",eta_{0},eta_{0}_err", c);
   out += ",eta_r_wall,eta_r_wall_err,eta_r_wall_bottom,eta_r_wall_bottom_err,eta_r_field,eta_r_field_err,"
-         "eta_r_first_half,eta_r_first_half_err,eta_r_second_half,eta_r_second_half_err,h_bar,rate_ratio,phi,"
+         "eta_r_first_half,eta_r_first_half_err,eta_r_second_half,eta_r_second_half_err,h_bar,lubrication_alternation,rate_ratio,phi,"
          "n_particles,wall_seconds,dir\n";
   for (const auto& r : rows) {
     out += csv_cell(r.run->name);
@@ -443,7 +443,8 @@ std::string sweep_csv(const std::vector<SweepAxis>& axes, const std::vector<Swee
       out += "," + number_cell(at(s, "contributions", c)) + "," + number_cell(at(s, "contributions_err", c));
     for (const char* f : {"eta_r_wall", "eta_r_wall_err", "eta_r_wall_bottom", "eta_r_wall_bottom_err", "eta_r_field",
                           "eta_r_field_err", "eta_r_first_half", "eta_r_first_half_err", "eta_r_second_half",
-                          "eta_r_second_half_err", "h_bar", "rate_ratio", "phi", "n_particles", "wall_seconds"})
+                          "eta_r_second_half_err", "h_bar", "lubrication_alternation", "rate_ratio", "phi", "n_particles",
+                          "wall_seconds"})
       out += "," + number_cell(at(s, f));
     out += "," + csv_cell("runs/" + r.run->name) + "\n";
   }
