@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "slurry/core/fast_math.hpp"
 #include "slurry/core/vec3.hpp"
 
 namespace slurry {
@@ -115,12 +116,20 @@ struct LubricationPairForces {
 // for overlapping asperities: the regularisation covers it); du = u_r - u_s relative to the
 // undisturbed flow; omega_r, omega_s relative to the fluid rotation rate. No allocation; the
 // only data-dependent choices (regularisation, outer cutoff) compile to selects.
+//
+// The projections are expanded so that the pair costs two cross products and three dot
+// products (this runs once per lubricated pair per step, the pair loop's largest cost):
+//   F_r = -XA du_n k - YA (du - du_n k) + B11 omega_r x k + B21 omega_s x k
+//       = (YA - XA) du_n k - YA du + (B11 omega_r + B21 omega_s) x k
+//   T_r = -B11 du x k - C11 (I - kk).omega_r - C12 (I - kk).omega_s
+//       = -B11 du x k - (C11 omega_r + C12 omega_s) + (C11 omega_r.k + C12 omega_s.k) k
+//   T_s = -B21 du x k - (C22 omega_s + C12 omega_r) + (C22 omega_s.k + C12 omega_r.k) k
 inline LubricationPairForces lubrication_pair(const LubricationPairConstants& c, const Vec3& k,
                                               double h, const Vec3& du, const Vec3& omega_r,
                                               const Vec3& omega_s) {
   const double hr = std::max(h, c.inner_cutoff);
   const double on = h < c.outer_cutoff ? 1.0 : 0.0;
-  const double log_term = -std::log(hr * c.xi_per_gap) * on;  // ln(1/xi), zero beyond h_max
+  const double log_term = -fast_log(hr * c.xi_per_gap) * on;  // ln(1/xi), zero beyond h_max
   const double XA = c.normal_inv_h * on / hr + c.normal_log * log_term;
   const double YA = c.tangential * log_term;
   const double B11 = c.coupling_rr * log_term;
@@ -129,17 +138,15 @@ inline LubricationPairForces lubrication_pair(const LubricationPairConstants& c,
   const double C12 = c.rotation_rs * log_term;
   const double C22 = c.rotation_ss * log_term;
 
-  const double du_n = dot(du, k);
-  const Vec3 du_t = du - du_n * k;
-  const Vec3 omega_r_t = omega_r - dot(omega_r, k) * k;
-  const Vec3 omega_s_t = omega_s - dot(omega_s, k) * k;
+  const double du_n = dot(du, k), wr_n = dot(omega_r, k), ws_n = dot(omega_s, k);
   const Vec3 du_x_k = cross(du, k);
+  const Vec3 spin_x_k = cross(B11 * omega_r + B21 * omega_s, k);
 
   LubricationPairForces out;
-  out.force_r = (-XA * du_n) * k - YA * du_t + B11 * cross(omega_r, k) + B21 * cross(omega_s, k);
+  out.force_r = ((YA - XA) * du_n) * k - YA * du + spin_x_k;
   out.force_s = -out.force_r;
-  out.torque_r = -B11 * du_x_k - C11 * omega_r_t - C12 * omega_s_t;
-  out.torque_s = -B21 * du_x_k - C22 * omega_s_t - C12 * omega_r_t;
+  out.torque_r = (C11 * wr_n + C12 * ws_n) * k - B11 * du_x_k - (C11 * omega_r + C12 * omega_s);
+  out.torque_s = (C22 * ws_n + C12 * wr_n) * k - B21 * du_x_k - (C22 * omega_s + C12 * omega_r);
   return out;
 }
 
@@ -172,7 +179,7 @@ inline LubricationWallForces lubrication_wall(const LubricationWallConstants& c,
                                               double h, const Vec3& du, const Vec3& omega) {
   const double hr = std::max(h, c.inner_cutoff);
   const double on = h < c.outer_cutoff ? 1.0 : 0.0;
-  const double log_term = -std::log(hr * c.xi_per_gap) * on;
+  const double log_term = -fast_log(hr * c.xi_per_gap) * on;
   const double XA = c.normal_inv_h * on / hr + c.normal_log * log_term;
   const double YA = c.tangential * log_term;
   const double B = c.coupling * log_term;

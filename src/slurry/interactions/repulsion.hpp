@@ -3,7 +3,10 @@
 // |F| = F0 exp(-(h - delta_rs)/lambda_D) for h > delta_rs, F0 for h <= delta_rs, cut where the
 // neglected force falls below tolerance*F0, i.e. at h_cut = delta_rs + lambda_D ln(1/tolerance).
 // (DESIGN.md §3: the length in the exponent is the Debye length lambda_D = kappa^-1.)
+#include <algorithm>
 #include <cmath>
+
+#include "slurry/core/fast_math.hpp"
 
 namespace slurry {
 
@@ -12,9 +15,10 @@ struct RepulsionParameters {
   double debye_length = 1;  // lambda_D (m)
   double delta = 0;         // the pair's asperity sum delta_rs (m)
   double h_cut = 0;         // beyond this gap the force is zero
+  double inv_debye_length = 1;  // 1 / lambda_D (the pair loop multiplies)
 
   static RepulsionParameters make(double F0, double debye_length, double delta_rs, double tolerance) {
-    return {F0, debye_length, delta_rs, delta_rs + debye_length * std::log(1.0 / tolerance)};
+    return {F0, debye_length, delta_rs, delta_rs + debye_length * std::log(1.0 / tolerance), 1.0 / debye_length};
   }
 };
 
@@ -22,7 +26,9 @@ struct RepulsionParameters {
 inline double repulsive_force(const RepulsionParameters& p, double h) {
   if (h >= p.h_cut) return 0.0;
   if (h <= p.delta) return p.F0;
-  return p.F0 * std::exp(-(h - p.delta) / p.debye_length);
+  // The argument lies in (-ln(1/tolerance), 0); the clamp keeps it in fast_exp's range
+  // (core/fast_math.hpp) for a tolerance below 1e-304, where it changes the force by < 1e-304 F0.
+  return p.F0 * fast_exp(std::max((p.delta - h) * p.inv_debye_length, -700.0));
 }
 
 // Eq. (52): gamma-dot* = F0 / (6 pi eta a^2 eps^-3.70), eps = 1 - phi.
