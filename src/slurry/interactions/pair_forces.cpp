@@ -21,10 +21,16 @@ inline void add_virial(Tensor3& t, const Vec3& d, const Vec3& f) {
 
 // A pair that is not in contact (any more): its tangential spring resets (Eq. 28's delta^t is
 // incremental from the start of each contact).
-inline void release_history(NeighborList& list, std::uint32_t q) {
-  if (list.touching[q]) {
-    list.shear_x[q] = list.shear_y[q] = list.shear_z[q] = 0.0;
-    list.touching[q] = 0;
+struct PairHistory {
+  double* __restrict sx;
+  double* __restrict sy;
+  double* __restrict sz;
+  std::uint8_t* __restrict touching;
+};
+inline void release_history(const PairHistory& hist, std::uint32_t q) {
+  if (hist.touching[q]) {
+    hist.sx[q] = hist.sy[q] = hist.sz[q] = 0.0;
+    hist.touching[q] = 0;
   }
 }
 
@@ -42,13 +48,35 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   {
     const int t = omp_get_thread_num();
     const int team = omp_get_num_threads();
-    double* fx = buf.of(t, 0);
-    double* fy = buf.of(t, 1);
-    double* fz = buf.of(t, 2);
-    double* tx = buf.of(t, 3);
-    double* ty = buf.of(t, 4);
-    double* tz = buf.of(t, 5);
-    std::fill(fx, fx + 6 * n, 0.0);  // the six component arrays of a thread are contiguous
+    // One thread sums straight into p.f / p.t (same order of additions, so the same bits as via a
+    // buffer); a team sums into per-thread buffers (the half list writes to both particles of a
+    // pair) that are added up after the loop.
+    const bool direct = team == 1;
+    double* __restrict fx = direct ? p.fx.data() : buf.of(t, 0);
+    double* __restrict fy = direct ? p.fy.data() : buf.of(t, 1);
+    double* __restrict fz = direct ? p.fz.data() : buf.of(t, 2);
+    double* __restrict tx = direct ? p.tx.data() : buf.of(t, 3);
+    double* __restrict ty = direct ? p.ty.data() : buf.of(t, 4);
+    double* __restrict tz = direct ? p.tz.data() : buf.of(t, 5);
+    for (double* a : {fx, fy, fz, tx, ty, tz}) std::fill(a, a + n, 0.0);
+    // Raw, non-aliasing pointers for the loop: through the vectors, every store to a force array
+    // could (for the compiler) change the vectors' own data pointers, which it would then reload
+    // for every partner. Likewise a local copy of the box.
+    const double* __restrict px = p.x.data();
+    const double* __restrict py = p.y.data();
+    const double* __restrict pz = p.z.data();
+    const double* __restrict pvx = p.vx.data();
+    const double* __restrict pvy = p.vy.data();
+    const double* __restrict pvz = p.vz.data();
+    const double* __restrict pwx = p.wx.data();
+    const double* __restrict pwy = p.wy.data();
+    const double* __restrict pwz = p.wz.data();
+    const double* __restrict radius = p.radius.data();
+    const int* __restrict species = p.species.data();
+    const std::uint32_t* __restrict first = list.first.data();
+    const std::uint32_t* __restrict partner = list.partner.data();
+    const PairHistory hist{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()};
+    const Box bx = box;
     PairTally local;
     if constexpr (kTally) {
       if (tally->bins > 0) local.resize_bins(tally->bins, tally->bin_height);
@@ -61,39 +89,39 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
     const double Lz = box.L.z;
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xr = p.position(i), vr = p.velocity(i), wr = p.angular_velocity(i);
-      const double ar = p.radius[i];
-      const int sr = p.species[i];
+      const Vec3 xr{px[i], py[i], pz[i]}, vr{pvx[i], pvy[i], pvz[i]}, wr{pwx[i], pwy[i], pwz[i]};
+      const double ar = radius[i];
+      const int sr = species[i];
       Vec3 fr_sum, tr_sum;
-      for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
-        const std::uint32_t j = list.partner[q];
-        const int ss = p.species[j];
+      for (std::uint32_t q = first[i]; q < first[i + 1]; ++q) {
+        const std::uint32_t j = partner[q];
+        const int ss = species[j];
         const PairConstants& c = model.pair[sr][ss];
         int zs;
-        const Vec3 d = box.minimum_image(p.position(j) - xr, zs);
+        const Vec3 d = bx.minimum_image(Vec3{px[j] - xr.x, py[j] - xr.y, pz[j] - xr.z}, zs);
         const double dist2 = norm2(d);
-        const double as = p.radius[j];
+        const double as = radius[j];
         const double reach_dist = ar + as + c.reach;
         if (dist2 >= reach_dist * reach_dist) {
-          release_history(list, q);
+          release_history(hist, q);
           continue;
         }
         const double dist = std::sqrt(dist2);
-        const Vec3 k = d / dist;          // from r to s
+        const Vec3 k = d * (1.0 / dist);  // from r to s (one division, not three)
         const double h = dist - ar - as;  // surface gap
-        Vec3 vs = p.velocity(j);
-        vs.x += zs * box.le_velocity;     // the velocity of the Lees-Edwards image of s
+        Vec3 vs{pvx[j], pvy[j], pvz[j]};
+        vs.x += zs * bx.le_velocity;      // the velocity of the Lees-Edwards image of s
         const Vec3 v_rel = vr - vs;
-        const Vec3 ws = p.angular_velocity(j);
+        const Vec3 ws{pwx[j], pwy[j], pwz[j]};
         Vec3 f, torque_r, torque_s;
         [[maybe_unused]] Vec3 contact_f, repulsion_f, lubrication_f;
         if (h < c.contact_gap) {
-          Vec3 shear{list.shear_x[q], list.shear_y[q], list.shear_z[q]};
+          Vec3 shear{hist.sx[q], hist.sy[q], hist.sz[q]};
           const ContactForce cf = contact_force(c, k, h, ar, as, v_rel, wr, ws, shear, dt);
-          list.shear_x[q] = shear.x;
-          list.shear_y[q] = shear.y;
-          list.shear_z[q] = shear.z;
-          list.touching[q] = 1;
+          hist.sx[q] = shear.x;
+          hist.sy[q] = shear.y;
+          hist.sz[q] = shear.z;
+          hist.touching[q] = 1;
           f += cf.force_r;
           torque_r += cf.torque_r;
           torque_s += cf.torque_s;
@@ -104,7 +132,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
             local.max_overlap = std::max(local.max_overlap, (c.contact_gap - h) / std::min(ar, as));
           }
         } else {
-          release_history(list, q);
+          release_history(hist, q);
         }
         if (c.repulsion && h < c.rep.h_cut) {
           const Vec3 fi = -repulsive_force(c.rep, h) * k;  // Eq. (35): pushes r away from s
@@ -195,18 +223,21 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
       *tally += local;
     }
     // The thread buffers' sum is the particles' force and torque (implicit barrier after the
-    // loop above): stored, so that no separate pass zeroes p.f / p.t every step.
+    // loop above): stored, so that no separate pass zeroes p.f / p.t every step. (`direct` is
+    // the same for the whole team, so every thread meets the same worksharing loops.)
+    if (!direct) {
 #pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      double s[6] = {0, 0, 0, 0, 0, 0};
-      for (int th = 0; th < team; ++th)
-        for (int c = 0; c < 6; ++c) s[c] += buf.of(th, c)[i];
-      p.fx[i] = s[0];
-      p.fy[i] = s[1];
-      p.fz[i] = s[2];
-      p.tx[i] = s[3];
-      p.ty[i] = s[4];
-      p.tz[i] = s[5];
+      for (std::size_t i = 0; i < n; ++i) {
+        double s[6] = {0, 0, 0, 0, 0, 0};
+        for (int th = 0; th < team; ++th)
+          for (int c = 0; c < 6; ++c) s[c] += buf.of(th, c)[i];
+        p.fx[i] = s[0];
+        p.fy[i] = s[1];
+        p.fz[i] = s[2];
+        p.tx[i] = s[3];
+        p.ty[i] = s[4];
+        p.tz[i] = s[5];
+      }
     }
   }
   (void)ns;
@@ -216,7 +247,8 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
 
 void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                      const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally) {
-  if (buffers.n != p.size() || buffers.threads != omp_get_max_threads())
+  // With one thread the pass writes into p.f / p.t directly: no buffers (6 doubles per particle).
+  if (omp_get_max_threads() > 1 && (buffers.n != p.size() || buffers.threads != omp_get_max_threads()))
     buffers.resize(omp_get_max_threads(), p.size());
   if (tally) pair_pass<true>(p, list, model, box, flow, dt, buffers, tally);
   else pair_pass<false>(p, list, model, box, flow, dt, buffers, nullptr);
