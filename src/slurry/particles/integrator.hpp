@@ -10,19 +10,48 @@
 
 namespace slurry {
 
+// The loops below go through raw, non-aliasing pointers: through the vectors, each store to
+// p.vx[i] could (for the compiler) change the other vectors' data pointers, which it then
+// reloads every iteration; `omp simd` lets the compiler use packed instructions. Same arithmetic
+// per particle, same results.
+struct KickArrays {
+  double* __restrict vx;
+  double* __restrict vy;
+  double* __restrict vz;
+  double* __restrict wx;
+  double* __restrict wy;
+  double* __restrict wz;
+  const double* __restrict fx;
+  const double* __restrict fy;
+  const double* __restrict fz;
+  const double* __restrict tx;
+  const double* __restrict ty;
+  const double* __restrict tz;
+  const double* __restrict inv_mass;
+  const double* __restrict inv_inertia;
+  explicit KickArrays(ParticleSet& p)
+      : vx(p.vx.data()), vy(p.vy.data()), vz(p.vz.data()), wx(p.wx.data()), wy(p.wy.data()), wz(p.wz.data()),
+        fx(p.fx.data()), fy(p.fy.data()), fz(p.fz.data()), tx(p.tx.data()), ty(p.ty.data()), tz(p.tz.data()),
+        inv_mass(p.inv_mass.data()), inv_inertia(p.inv_inertia.data()) {}
+};
+
 // v += dt/2 F/m, omega += dt/2 T/I.
 inline void half_kick(ParticleSet& p, double dt) {
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double im = p.inv_mass[i] * h, ii = p.inv_inertia[i] * h;
-    p.vx[i] += im * p.fx[i];
-    p.vy[i] += im * p.fy[i];
-    p.vz[i] += im * p.fz[i];
-    p.wx[i] += ii * p.tx[i];
-    p.wy[i] += ii * p.ty[i];
-    p.wz[i] += ii * p.tz[i];
+#pragma omp parallel if (n >= kParallelThreshold)
+  {
+    const KickArrays a(p);  // per thread: shared, the pointers would be reloaded from the team's frame
+#pragma omp for simd schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double im = a.inv_mass[i] * h, ii = a.inv_inertia[i] * h;
+      a.vx[i] += im * a.fx[i];
+      a.vy[i] += im * a.fy[i];
+      a.vz[i] += im * a.fz[i];
+      a.wx[i] += ii * a.tx[i];
+      a.wy[i] += ii * a.ty[i];
+      a.wz[i] += ii * a.tz[i];
+    }
   }
 }
 
@@ -35,20 +64,35 @@ inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x
   const std::size_t n = p.size();
   const double h = 0.5 * dt;
   double max2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
-    const double im = p.inv_mass[i] * h, ii = p.inv_inertia[i] * h;
-    p.vx[i] += im * p.fx[i];
-    p.vy[i] += im * p.fy[i];
-    p.vz[i] += im * p.fz[i];
-    p.wx[i] += ii * p.tx[i];
-    p.wy[i] += ii * p.ty[i];
-    p.wz[i] += ii * p.tz[i];
-    p.x[i] += dt * p.vx[i];
-    p.y[i] += dt * p.vy[i];
-    p.z[i] += dt * p.vz[i];
-    const double dx = p.x[i] - x0[i], dy = p.y[i] - y0[i], dz = p.z[i] - z0[i];
-    max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
+#pragma omp parallel if (n >= kParallelThreshold)
+  {
+    const KickArrays a(p);  // per thread (see half_kick)
+    // Not restrict: callers may pass the positions themselves as the reference (tests do).
+    double* x = p.x.data();
+    double* y = p.y.data();
+    double* z = p.z.data();
+    const double* rx = x0.data();
+    const double* ry = y0.data();
+    const double* rz = z0.data();
+    // `simd`: iterations are independent (a caller passing x0 = p.x has only a dependence within
+    // one iteration, kept in order), and the max reduction is exact in any order, so the loop
+    // may use packed instructions without changing a bit of the result.
+#pragma omp for simd schedule(static) reduction(max : max2)
+    for (std::size_t i = 0; i < n; ++i) {
+      const double im = a.inv_mass[i] * h, ii = a.inv_inertia[i] * h;
+      const double vx = a.vx[i] + im * a.fx[i], vy = a.vy[i] + im * a.fy[i], vz = a.vz[i] + im * a.fz[i];
+      a.vx[i] = vx;
+      a.vy[i] = vy;
+      a.vz[i] = vz;
+      a.wx[i] += ii * a.tx[i];
+      a.wy[i] += ii * a.ty[i];
+      a.wz[i] += ii * a.tz[i];
+      x[i] += dt * vx;
+      y[i] += dt * vy;
+      z[i] += dt * vz;
+      const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+      max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
+    }
   }
   return max2;
 }
