@@ -3,10 +3,7 @@
 // |F| = F0 exp(-(h - delta_rs)/lambda_D) for h > delta_rs, F0 for h <= delta_rs, cut where the
 // neglected force falls below tolerance*F0, i.e. at h_cut = delta_rs + lambda_D ln(1/tolerance).
 // (DESIGN.md §3: the length in the exponent is the Debye length lambda_D = kappa^-1.)
-#include <algorithm>
 #include <cmath>
-
-#include "slurry/core/fast_math.hpp"
 
 namespace slurry {
 
@@ -26,9 +23,9 @@ struct RepulsionParameters {
 inline double repulsive_force(const RepulsionParameters& p, double h) {
   if (h >= p.h_cut) return 0.0;
   if (h <= p.delta) return p.F0;
-  // The argument lies in (-ln(1/tolerance), 0); the clamp keeps it in fast_exp's range
-  // (core/fast_math.hpp) for a tolerance below 1e-304, where it changes the force by < 1e-304 F0.
-  return p.F0 * fast_exp(std::max((p.delta - h) * p.inv_debye_length, -700.0));
+  // libm's exp: an inline series with fewer instructions had three times its latency
+  // (docs/performance.md, issue 7).
+  return p.F0 * std::exp((p.delta - h) * p.inv_debye_length);
 }
 
 // Eq. (52): gamma-dot* = F0 / (6 pi eta a^2 eps^-3.70), eps = 1 - phi.
