@@ -19,14 +19,16 @@ inline void add_virial(Tensor3& t, const Vec3& d, const Vec3& f) {
     for (int j = 0; j < 3; ++j) t(i, j) += dv[i] * fv[j];
 }
 
-// A pair that is not in contact (any more): its tangential spring resets (Eq. 28's delta^t is
-// incremental from the start of each contact).
+// The list's per-pair contact history as raw pointers for the loop (see pair_pass).
 struct PairHistory {
   double* __restrict sx;
   double* __restrict sy;
   double* __restrict sz;
   std::uint8_t* __restrict touching;
 };
+
+// A pair that is not in contact (any more): its tangential spring resets (Eq. 28's delta^t is
+// incremental from the start of each contact).
 inline void release_history(const PairHistory& hist, std::uint32_t q) {
   if (hist.touching[q]) {
     hist.sx[q] = hist.sy[q] = hist.sz[q] = 0.0;
