@@ -12,9 +12,10 @@ struct RepulsionParameters {
   double debye_length = 1;  // lambda_D (m)
   double delta = 0;         // the pair's asperity sum delta_rs (m)
   double h_cut = 0;         // beyond this gap the force is zero
+  double inv_debye_length = 1;  // 1 / lambda_D (the pair loop multiplies)
 
   static RepulsionParameters make(double F0, double debye_length, double delta_rs, double tolerance) {
-    return {F0, debye_length, delta_rs, delta_rs + debye_length * std::log(1.0 / tolerance)};
+    return {F0, debye_length, delta_rs, delta_rs + debye_length * std::log(1.0 / tolerance), 1.0 / debye_length};
   }
 };
 
@@ -22,7 +23,9 @@ struct RepulsionParameters {
 inline double repulsive_force(const RepulsionParameters& p, double h) {
   if (h >= p.h_cut) return 0.0;
   if (h <= p.delta) return p.F0;
-  return p.F0 * std::exp(-(h - p.delta) / p.debye_length);
+  // libm's exp: an inline series with fewer instructions had three times its latency
+  // (docs/performance.md, issue 7).
+  return p.F0 * std::exp((p.delta - h) * p.inv_debye_length);
 }
 
 // Eq. (52): gamma-dot* = F0 / (6 pi eta a^2 eps^-3.70), eps = 1 - phi.
