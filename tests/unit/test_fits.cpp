@@ -210,6 +210,7 @@ TEST(ApparentParticles, SeparationEq55And62) {
   EXPECT_NEAR(H, kDelta + 0.75 * lD * std::log(5.0), 1e-18);
   EXPECT_NEAR(separation_alpha(H, 0.2, lD, kDelta), 0.75, 1e-12);
   EXPECT_THROW(separation_alpha(H, 1.0, lD, kDelta), InputError);
+  EXPECT_THROW(separation_alpha(H, 1.0 - 1e-16, lD, kDelta), InputError);  // 1 to round-off
   EXPECT_THROW(separation_alpha(H, 2.0, lD, kDelta), InputError);
   EXPECT_THROW(equilibrium_separation(0.0, lD, kDelta), InputError);
 }

@@ -16,9 +16,11 @@ double equilibrium_separation(double rate_ratio, double debye_length, double del
 }
 
 double separation_alpha(double h_bar, double rate_ratio, double debye_length, double delta) {
-  if (!(rate_ratio > 0 && rate_ratio < 1))
+  // A rate ratio of 1 recomputed from F0 (repulsion.rate_ratio = 1) comes back as 1 - 1e-16:
+  // ln(1/x) ~ 1e-16 would give alpha ~ 1e15, so "below 1" means below 1 - 1e-6.
+  if (!(rate_ratio > 0 && rate_ratio < kAlphaRateRatioBelow))
     throw InputError("rate_ratio", fmt::format("{}", rate_ratio),
-                     "0 < gamma-dot/gamma-dot* < 1 for Eq. (62) (ln(gamma-dot*/gamma-dot) must be > 0)");
+                     "0 < gamma-dot/gamma-dot* < 1 - 1e-6 for Eq. (62) (ln(gamma-dot*/gamma-dot) must be > 0)");
   if (!(debye_length > 0))
     throw InputError("repulsion.debye_length", fmt::format("{}", debye_length), "> 0");
   return (h_bar - delta) / (debye_length * std::log(1.0 / rate_ratio));

@@ -14,6 +14,7 @@ double equilibrium_separation(double rate_ratio, double debye_length, double del
 
 // Eq. (62) solved for alpha with H = the measured h-bar of Eq. (61):
 // alpha = (h_bar - delta) / (lambda_D ln(1/x)). Throws InputError unless 0 < x < 1 (ln(1/x) > 0).
+inline constexpr double kAlphaRateRatioBelow = 1 - 1e-6;  // Eq. (62) needs ln(1/x) > 0: x below this
 double separation_alpha(double h_bar, double rate_ratio, double debye_length, double delta);
 
 // The three regimes of Sec. VI.B.1 and the phi_j the paper assigns in each (Sec. VI.B.3): the

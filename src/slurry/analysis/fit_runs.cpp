@@ -383,8 +383,8 @@ json analyze_runs(const std::vector<RunRecord>& runs, const AnalyzeOptions& o) {
     if (r.h_bar) {
       H = *r.h_bar;
       H_source = "h_bar";
-      if (*x < 1) row["alpha"] = separation_alpha(*r.h_bar, *x, r.debye_length, delta);
-      else note("alpha of Eq. (62) undefined for rate_ratio >= 1 (ln(gamma*/gamma) <= 0)");
+      if (*x < kAlphaRateRatioBelow) row["alpha"] = separation_alpha(*r.h_bar, *x, r.debye_length, delta);
+      else note("alpha of Eq. (62) undefined for rate_ratio >= 1 (ln(gamma*/gamma) <= 0; 1 - 1e-6 counts as 1)");
     } else if (H < delta) {
       H = delta;
       H_source += ", clamped at delta (x > 1: in contact)";
