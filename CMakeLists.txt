@@ -13,6 +13,9 @@ option(SLURRY_WERROR "Treat compiler warnings as errors" OFF)
 option(SLURRY_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(SLURRY_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
 option(SLURRY_TESTS "Build the test suite" ON)
+# Distributed runs (core/comm.*, docs/mpi.md): ON builds with MPI when find_package finds it and
+# falls back to the serial build (one rank) when it does not; OFF never looks for it.
+option(SLURRY_MPI "Build with MPI when it is found (OpenMPI: Debian's libopenmpi-dev)" ON)
 
 # Nothing reads errno after maths calls; without it sqrt/log inline fully.
 add_compile_options(-fno-math-errno)
@@ -26,6 +29,16 @@ find_package(CLI11 REQUIRED)
 # a C program, hence the C language.
 enable_language(C)
 find_package(HDF5 REQUIRED COMPONENTS C)
+set(SLURRY_HAVE_MPI OFF)
+if(SLURRY_MPI)
+  find_package(MPI COMPONENTS C CXX)
+  if(MPI_FOUND)
+    set(SLURRY_HAVE_MPI ON)
+    message(STATUS "slurry: MPI found (MPI ${MPI_C_VERSION}): distributed runs enabled")
+  else()
+    message(STATUS "slurry: MPI not found: serial build (one rank)")
+  endif()
+endif()
 
 add_library(slurry_warnings INTERFACE)
 target_compile_options(slurry_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
@@ -50,6 +63,11 @@ target_include_directories(slurry_lib PUBLIC src)
 target_link_libraries(slurry_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json
                       tomlplusplus::tomlplusplus CLI11::CLI11 PRIVATE slurry_warnings)
 target_link_libraries(slurry_lib PUBLIC HDF5::HDF5)
+if(SLURRY_HAVE_MPI)
+  # Only core/comm.cpp includes mpi.h (the C API); the rest of the engine sees slurry::Comm.
+  target_link_libraries(slurry_lib PUBLIC MPI::MPI_C)
+  target_compile_definitions(slurry_lib PUBLIC SLURRY_HAVE_MPI=1)
+endif()
 target_compile_definitions(slurry_lib PUBLIC SLURRY_VERSION="${PROJECT_VERSION}")
 
 add_executable(slurry src/slurry/app/main.cpp)

@@ -22,3 +22,19 @@ endfunction()
 slurry_add_test_dir(unit unit)
 slurry_add_test_dir(validation validation)
 slurry_add_test_dir(regression regression)
+
+# Distributed runs against the one-rank run (tests/mpi/mpi_consistency.cpp), only in an MPI
+# build: 2 and 3 ranks, as root and with more ranks than cores where need be (CI).
+if(SLURRY_HAVE_MPI)
+  add_executable(mpi_consistency mpi/mpi_consistency.cpp)
+  target_link_libraries(mpi_consistency PRIVATE slurry_lib slurry_warnings)
+  set(SLURRY_MPIEXEC_FLAGS --oversubscribe --bind-to none --allow-run-as-root)
+  foreach(variant walls walls-x lees-edwards)
+    foreach(np 2 3)
+      add_test(NAME mpi.consistency.${variant}.np${np}
+               COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} ${SLURRY_MPIEXEC_FLAGS} ${MPIEXEC_PREFLAGS}
+                       $<TARGET_FILE:mpi_consistency> ${MPIEXEC_POSTFLAGS} ${variant})
+      set_tests_properties(mpi.consistency.${variant}.np${np} PROPERTIES LABELS mpi TIMEOUT 300)
+    endforeach()
+  endforeach()
+endif()

@@ -7,9 +7,27 @@
 #include <iostream>
 
 #include "slurry/app/commands.hpp"
+#include "slurry/core/comm.hpp"
 #include "slurry/core/error.hpp"
 
+namespace {
+// A distributed run: bad input is refused the same way by every rank before any work (rank 0
+// says so); any other failure may be one rank's alone, and the others would wait for it in
+// their next collective, so it ends all of them (MPI_Abort with the same exit status).
+int fail(int status, const std::string& message, bool every_rank_sees_it) {
+  const slurry::Comm& w = slurry::Comm::world();
+  if (!w.distributed()) {
+    std::cerr << message << "\n";
+    return status;
+  }
+  if (w.root() || !every_rank_sees_it) std::cerr << (w.root() ? "" : "[rank " + std::to_string(w.rank()) + "] ") << message << "\n";
+  if (every_rank_sees_it) return status;
+  slurry::MpiSession::abort_all(status);
+}
+}  // namespace
+
 int main(int argc, char** argv) {
+  slurry::MpiSession mpi(argc, argv);
   CLI::App app{"slurry " SLURRY_VERSION ": CFD-DEM rheology of dense suspensions (Dahmen, Ness & Mazzei 2026)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", SLURRY_VERSION);
@@ -21,22 +39,23 @@ int main(int argc, char** argv) {
   slurry::add_analyze_command(app);
   slurry::add_sweep_command(app);
   try {
+    // Of the sub-commands only `run` is distributed; the others would repeat their work and
+    // their output on every rank.
+    if (slurry::Comm::world().distributed() && (argc < 2 || std::string(argv[1]) != "run"))
+      throw slurry::InputError("mpirun -np", std::to_string(slurry::Comm::world().size()),
+                               "one rank for every sub-command but `slurry run` (docs/mpi.md)");
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
+    const int rc = slurry::Comm::world().root() ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 1);
     return rc == 0 ? 0 : 2;
   } catch (const slurry::InputError& e) {
-    std::cerr << "slurry: error: " << e.what() << "\n";
-    return 2;
+    return fail(2, std::string("slurry: error: ") + e.what(), true);
   } catch (const slurry::RuntimeFailure& e) {
-    std::cerr << "slurry: run failed: " << e.what() << "\n";
-    return 3;
+    return fail(3, std::string("slurry: run failed: ") + e.what(), false);
   } catch (const slurry::RunInterrupted& e) {
-    std::cerr << "slurry: " << e.what() << "\n";
-    return e.exit_status();
+    return fail(e.exit_status(), std::string("slurry: ") + e.what(), true);
   } catch (const std::exception& e) {
-    std::cerr << "slurry: " << e.what() << "\n";
-    return 1;
+    return fail(1, std::string("slurry: ") + e.what(), false);
   }
   return 0;
 }

@@ -9,6 +9,7 @@
 
 #include "slurry/app/commands.hpp"
 #include "slurry/core/case.hpp"
+#include "slurry/core/comm.hpp"
 #include "slurry/sim/run.hpp"
 
 namespace slurry {
@@ -52,6 +53,7 @@ void add_run_command(CLI::App& app) {
     ro.force = o->force;
     ro.progress = !o->quiet;
     const RunResult r = run_case(c, ro);
+    if (!Comm::world().root()) return;  // a distributed run: rank 0 reports
     if (r.already_complete) {
       std::cout << fmt::format("{}: already complete ({} steps); results in {}/\n", c.run.name, r.steps, ro.out.string());
       return;

@@ -27,6 +27,9 @@ struct Case {
     std::array<int, 3> cells{7, 7, 33};
     double wall_velocity = 0.5;  // m/s; the nominal shear rate is wall_velocity / Lz
     double shear_rate = 0.0;     // 1/s; alternative to wall_velocity (0 = not given)
+    // Distributed runs: bricks [px, py, pz] of the domain decomposition, px py pz = ranks;
+    // {0, 0, 0} = "auto" (chosen from the rank count and the box; docs/mpi.md).
+    std::array<int, 3> decomposition{0, 0, 0};
   } domain;
   struct Fluid {
     std::string model = "resolved";  // "resolved" (VANS, the paper's model), "prescribed" (ideal simple shear) or "none"

@@ -182,6 +182,28 @@ const std::vector<Param>& schema() {
     p.push_back({"domain", "shear_rate", "1/s", "> 0", "nominal shear rate (instead of wall_velocity)",
                  [](Case& c, const toml::node& n, const std::string& k) { c.domain.shear_rate = read_number(n, Dimension::Rate, k); },
                  [](const Case& c) { return num(c.nominal_shear_rate()); }});
+    p.push_back({"domain", "decomposition", "", "\"auto\" or 3 integers >= 1",
+                 "MPI runs: bricks [px, py, pz] of the domain decomposition (px py pz = ranks); \"auto\": the least "
+                 "interface area (z-slabs for the shear cell; docs/mpi.md)",
+                 [](Case& c, const toml::node& n, const std::string& k) {
+                   if (n.is_string()) {
+                     read_string(n, k, {"auto"});
+                     c.domain.decomposition = {0, 0, 0};
+                     return;
+                   }
+                   const auto* arr = n.as_array();
+                   if (!arr || arr->size() != 3)
+                     throw InputError(k, describe(n), "expected \"auto\" or a list of 3 integers [px, py, pz]");
+                   for (int i = 0; i < 3; ++i) {
+                     auto v = read_integer(*arr->get(i), fmt::format("{}[{}]", k, i));
+                     if (v < 1 || v > 100000) throw InputError(fmt::format("{}[{}]", k, i), std::to_string(v), "expected an integer from 1 to 100000");
+                     c.domain.decomposition[i] = static_cast<int>(v);
+                   }
+                 },
+                 [](const Case& c) {
+                   const auto& d = c.domain.decomposition;
+                   return d[0] == 0 ? quote("auto") : fmt::format("[{}, {}, {}]", d[0], d[1], d[2]);
+                 }});
     // [fluid]
     p.push_back({"fluid", "model", "", "\"resolved\", \"prescribed\" or \"none\"",
                  "fluid velocity: solved (VANS, Eqs. 1-2, two-way coupled: the paper's model), the ideal simple shear u = gamma-dot z e_x, or no fluid (dry granular)",

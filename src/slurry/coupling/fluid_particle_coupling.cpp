@@ -41,8 +41,9 @@ void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from) {
 
 }  // namespace
 
-FluidParticleCoupling::FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params)
-    : grid_(grid), rho_(fluid.density), eta_(fluid.viscosity), params_(params) {
+FluidParticleCoupling::FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params,
+                                             const Comm& comm)
+    : comm_(&comm), grid_(grid), rho_(fluid.density), eta_(fluid.viscosity), params_(params) {
   if (!(params_.min_void_fraction > 0.0 && params_.min_void_fraction < 1.0))
     throw InputError("coupling.min_void_fraction", fmt::format("{:g}", params_.min_void_fraction), "in (0, 1)");
   const std::size_t n = grid_.owned_cells();
@@ -57,7 +58,7 @@ FluidParticleCoupling::FluidParticleCoupling(const FluidGrid& grid, const FluidP
 // Per-particle data are stored in the order of the last call; if the caller re-sorted the
 // particles since (neighbour-list rebuild), find each particle's old row through its id.
 void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();
   if (ids_.size() != n) return;  // a new set: nothing to carry over (checked by the callers)
   if (std::equal(ids_.begin(), ids_.end(), p.id.begin())) return;
   std::unordered_map<std::int64_t, std::size_t> row;
@@ -82,7 +83,7 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
   permute(share_radius_, from);
   permute(share_slack_, from);
   permute_rows(shares_, from);
-  ids_.assign(p.id.begin(), p.id.end());
+  ids_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
 }
 
 void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
@@ -91,8 +92,9 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
       fluid.grid().length(0) != g.length(0) || fluid.grid().length(1) != g.length(1) ||
       fluid.grid().length(2) != g.length(2))
     throw InputError("fluid-particle coupling", "a fluid grid other than the coupling's", "the same FluidGrid");
-  const std::size_t n = p.size(), nc = g.owned_cells();
+  const std::size_t n = p.owned(), nc = g.owned_cells();
   const double vc = g.cell_volume();
+  const bool distributed = comm_->distributed();
   follow_ids(p);
 
   // 1. The drag the particles received over the interval that ends now (Eq. 19): its mean per
@@ -143,6 +145,27 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   }
   std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
   solid_volume_per_cell(shares_, p.radius, solid_volume_);
+  // 3 (sums). Solid momentum per cell, divided by the solid volume below.
+  std::fill(u_p_.begin(), u_p_.end(), Vec3{});
+  for (std::size_t r = 0; r < n; ++r) {
+    const double vp = sphere_volume(p.radius[r]);
+    const Vec3 u = p.velocity(r);
+    for (const CellShare& s : shares_.of(r)) u_p_[s.cell] += (s.fraction * vp) * u;
+  }
+  if (distributed) {  // the sums of every rank's particles, in one reduction
+    std::vector<double> buf(4 * nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+      buf[4 * c] = solid_volume_[c];
+      buf[4 * c + 1] = u_p_[c].x;
+      buf[4 * c + 2] = u_p_[c].y;
+      buf[4 * c + 3] = u_p_[c].z;
+    }
+    comm_->sum(buf);
+    for (std::size_t c = 0; c < nc; ++c) {
+      solid_volume_[c] = buf[4 * c];
+      u_p_[c] = {buf[4 * c + 1], buf[4 * c + 2], buf[4 * c + 3]};
+    }
+  }
   clamped_ = 0;
   for (std::size_t c = 0; c < nc; ++c) {
     const double eps = 1.0 - solid_volume_[c] / vc;
@@ -162,12 +185,6 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   //    without solid gets the fluid's own velocity: <u>_p is undefined there, and the solver
   //    averages u_p to the faces (for the drag and the mixture velocity u_v of Eq. 38 on the
   //    faces next to a solid-holding cell), where 0 would pull u_v and the drag towards rest.
-  std::fill(u_p_.begin(), u_p_.end(), Vec3{});
-  for (std::size_t r = 0; r < n; ++r) {
-    const double vp = sphere_volume(p.radius[r]);
-    const Vec3 u = p.velocity(r);
-    for (const CellShare& s : shares_.of(r)) u_p_[s.cell] += (s.fraction * vp) * u;
-  }
   std::vector<Vec3> u_cell(nc);
   for (int k = 0; k < g.nz(); ++k)
     for (int j = 0; j < g.ny(); ++j)
@@ -208,8 +225,6 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     }
     beta_[r] = b;
   }
-  for (double& v : n_beta_) v /= vc;
-
   // 1'. No DEM step since the last coupling (first coupling, or particles inserted): the
   //     instantaneous drag at the coupling, with the new shares and beta.
   if (!have_interval) {
@@ -219,6 +234,25 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
       for (const CellShare& s : shares_.of(r)) drag_sum_cell_[s.cell] += s.fraction * f;
     }
   }
+  if (distributed) {  // n beta, the drag handed over and its total: every rank's particles
+    std::vector<double> buf(4 * nc + 3);
+    for (std::size_t c = 0; c < nc; ++c) {
+      buf[4 * c] = n_beta_[c];
+      buf[4 * c + 1] = drag_sum_cell_[c].x;
+      buf[4 * c + 2] = drag_sum_cell_[c].y;
+      buf[4 * c + 3] = drag_sum_cell_[c].z;
+    }
+    buf[4 * nc] = particle_total.x;
+    buf[4 * nc + 1] = particle_total.y;
+    buf[4 * nc + 2] = particle_total.z;
+    comm_->sum(buf);
+    for (std::size_t c = 0; c < nc; ++c) {
+      n_beta_[c] = buf[4 * c];
+      drag_sum_cell_[c] = {buf[4 * c + 1], buf[4 * c + 2], buf[4 * c + 3]};
+    }
+    particle_total = {buf[4 * nc], buf[4 * nc + 1], buf[4 * nc + 2]};
+  }
+  for (double& v : n_beta_) v /= vc;
 
   // 5. The implicit drag n beta (u_e - u_p) as the solver will evaluate it on its faces (arithmetic
   //    means of the two cells, u_e on the face), at the current fluid velocity, brought back to
@@ -285,7 +319,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   fluid.set_body_force(body_force_);
 
   // New interval.
-  ids_.assign(p.id.begin(), p.id.end());
+  ids_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
   drag_accumulated_.assign(n, Vec3{});
   steps_accumulated_ = 0;
   buoyancy_.assign(n, Vec3{});
@@ -297,7 +331,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
 }
 
 void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation) {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();
   effective_stress_divergence(fluid, div_stress_);
   fluid_velocity_.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
@@ -318,7 +352,7 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
 }
 
 Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque) {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();
   if (!ready_ || ids_.size() != n || beta_.size() != n)
     throw RuntimeFailure(fmt::format("fluid-particle coupling: {} particles but the last to_fluid saw {} "
                                      "(call to_fluid first, and after inserting or removing particles)",
@@ -365,6 +399,88 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
 
 double FluidParticleCoupling::exchange_residual() const {
   return norm(exchange_.particle_drag + exchange_.fluid_drag);
+}
+
+// A row: id, beta, drag sum (3), buoyancy (3), fluid rotation (3), fluid velocity (3), share
+// position (3), radius, slack, number of shares, then (cell, fraction) per share.
+void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) {
+  const std::size_t n = ids_.size();
+  if (ids.empty() || n == 0) return;  // before the first to_fluid nothing is held per particle
+  const bool rows_complete = beta_.size() == n && drag_accumulated_.size() == n && buoyancy_.size() == n &&
+                             omega_fluid_.size() == n && fluid_velocity_.size() == n && share_position_.size() == n &&
+                             share_radius_.size() == n && share_slack_.size() == n && shares_.particles() == n;
+  if (!rows_complete) throw RuntimeFailure("fluid-particle coupling: per-particle rows out of step, cannot migrate");
+  std::unordered_map<std::int64_t, std::size_t> row;
+  row.reserve(n);
+  for (std::size_t r = 0; r < n; ++r) row.emplace(ids_[r], r);
+  std::vector<char> leaving(n, 0);
+  for (const std::int64_t id : ids) {
+    const auto it = row.find(id);
+    if (it == row.end()) throw RuntimeFailure(fmt::format("fluid-particle coupling: particle id {} unknown, cannot migrate", id));
+    const std::size_t r = it->second;
+    leaving[r] = 1;
+    const auto push3 = [&](const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); };
+    out.push_back(static_cast<double>(id));
+    out.push_back(beta_[r]);
+    push3(drag_accumulated_[r]);
+    push3(buoyancy_[r]);
+    push3(omega_fluid_[r]);
+    push3(fluid_velocity_[r]);
+    push3(share_position_[r]);
+    out.push_back(share_radius_[r]);
+    out.push_back(share_slack_[r]);
+    const auto sh = shares_.of(r);
+    out.push_back(static_cast<double>(sh.size()));
+    for (const CellShare& c : sh) out.insert(out.end(), {static_cast<double>(c.cell), c.fraction});
+  }
+  // Compact the rows that stay.
+  std::size_t w = 0;
+  ParticleCellShares kept;
+  kept.offset.push_back(0);
+  for (std::size_t r = 0; r < n; ++r) {
+    if (leaving[r]) continue;
+    for (const CellShare& c : shares_.of(r)) kept.share.push_back(c);
+    kept.offset.push_back(kept.share.size());
+    ids_[w] = ids_[r];
+    beta_[w] = beta_[r];
+    drag_accumulated_[w] = drag_accumulated_[r];
+    buoyancy_[w] = buoyancy_[r];
+    omega_fluid_[w] = omega_fluid_[r];
+    fluid_velocity_[w] = fluid_velocity_[r];
+    share_position_[w] = share_position_[r];
+    share_radius_[w] = share_radius_[r];
+    share_slack_[w] = share_slack_[r];
+    ++w;
+  }
+  for (auto* v : {&beta_, &share_radius_, &share_slack_}) v->resize(w);
+  for (auto* v : {&drag_accumulated_, &buoyancy_, &omega_fluid_, &fluid_velocity_, &share_position_}) v->resize(w);
+  ids_.resize(w);
+  shares_ = std::move(kept);
+}
+
+void FluidParticleCoupling::unpack(std::span<const double> in) {
+  if (shares_.offset.empty()) shares_.offset.push_back(0);
+  std::size_t at = 0;
+  const auto get3 = [&] {
+    const Vec3 v{in[at], in[at + 1], in[at + 2]};
+    at += 3;
+    return v;
+  };
+  while (at < in.size()) {
+    ids_.push_back(static_cast<std::int64_t>(in[at++]));
+    beta_.push_back(in[at++]);
+    drag_accumulated_.push_back(get3());
+    buoyancy_.push_back(get3());
+    omega_fluid_.push_back(get3());
+    fluid_velocity_.push_back(get3());
+    share_position_.push_back(get3());
+    share_radius_.push_back(in[at++]);
+    share_slack_.push_back(in[at++]);
+    const auto k = static_cast<std::size_t>(in[at++]);
+    for (std::size_t q = 0; q < k; ++q, at += 2)
+      shares_.share.push_back({static_cast<std::uint32_t>(in[at]), in[at + 1]});
+    shares_.offset.push_back(shares_.share.size());
+  }
 }
 
 }  // namespace slurry

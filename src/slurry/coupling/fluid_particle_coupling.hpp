@@ -33,11 +33,13 @@
 #include <span>
 #include <vector>
 
+#include "slurry/core/comm.hpp"
 #include "slurry/core/vec3.hpp"
 #include "slurry/coupling/void_fraction.hpp"
 #include "slurry/fluid/fluid_grid.hpp"
 #include "slurry/fluid/fluid_params.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/particles/particle_rider.hpp"
 #include "slurry/particles/particle_set.hpp"
 
 namespace slurry {
@@ -67,9 +69,15 @@ struct CouplingExchange {
   std::size_t steps = 0;  // DEM steps in the interval (0: instantaneous drag at the coupling)
 };
 
-class FluidParticleCoupling {
+// Distributed runs (docs/mpi.md, first stage): the fluid grid is whole on every rank; each rank
+// bins its own particles, and the per-cell sums (solid volume, solid momentum, n beta, the drag
+// handed to the fluid) are summed over the ranks before they are used, so that every rank hands
+// the same fields to the same fluid step. Only the owned particles ([0, p.owned())) are coupled;
+// their per-particle rows travel with them between ranks (ParticleRider).
+class FluidParticleCoupling : public ParticleRider {
  public:
-  FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params = {});
+  FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params = {},
+                        const Comm& comm = Comm::world());
 
   // Void fraction, solid velocity, n beta per cell and the explicit exchange term
   // -> fluid.set_phase_fields(eps, n beta, <u>_p) and fluid.set_body_force(f_b).
@@ -101,7 +109,13 @@ class FluidParticleCoupling {
   const ParticleCellShares& shares() const { return shares_; }
   const CouplingParams& params() const { return params_; }
 
+  // ParticleRider: the per-particle rows (beta_r, the interval's drag sum, the sampled fluid
+  // velocity and buoyancy, the 29-point shares and their slack) of particles changing rank.
+  void pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) override;
+  void unpack(std::span<const double> rows) override;
+
  private:
+  const Comm* comm_;
   void follow_ids(const ParticleSet& p);
   void sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation);
 

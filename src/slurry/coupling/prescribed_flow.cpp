@@ -8,7 +8,7 @@
 namespace slurry {
 
 void PrescribedShearFlow::update_drag_coefficients(const ParticleSet& p, std::vector<double>& beta) const {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();
   beta.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
@@ -18,7 +18,7 @@ void PrescribedShearFlow::update_drag_coefficients(const ParticleSet& p, std::ve
 }
 
 Vec3 PrescribedShearFlow::add_forces(ParticleSet& p, const std::vector<double>& beta) const {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();
   const bool gravity = g_.x != 0 || g_.y != 0 || g_.z != 0;
   double dx = 0, dy = 0, dz = 0;
 #pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz) if (n >= kParallelThreshold)

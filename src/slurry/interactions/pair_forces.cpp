@@ -32,7 +32,7 @@ inline void release_history(NeighborList& list, std::uint32_t q) {
 template <bool kTally>
 void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally) {
-  const std::size_t n = p.size();
+  const std::size_t n = p.size(), n_owned = p.owned();
   const int ns = static_cast<int>(model.species.size());
   // The undisturbed flow's rotation rate, omega = curl(u)/2 = (0, gamma-dot/2, 0).
   // Used only with lubrication.frame = "flow"; the default takes the particles' own velocities.
@@ -64,6 +64,8 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
       const Vec3 xr = p.position(i), vr = p.velocity(i), wr = p.angular_velocity(i);
       const double ar = p.radius[i];
       const int sr = p.species[i];
+      // A pair listed under a ghost is tallied by the rank owning that ghost: each pair counts once.
+      [[maybe_unused]] const bool counted = i < n_owned;
       Vec3 fr_sum, tr_sum;
       for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
         const std::uint32_t j = list.partner[q];
@@ -97,7 +99,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           f += cf.force_r;
           torque_r += cf.torque_r;
           torque_s += cf.torque_s;
-          if constexpr (kTally) {
+          if constexpr (kTally) if (counted) {
             contact_f = cf.force_r;
             add_virial(local.virial[kContact], d, cf.force_r);
             ++local.contacts;
@@ -109,7 +111,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         if (c.repulsion && h < c.rep.h_cut) {
           const Vec3 fi = -repulsive_force(c.rep, h) * k;  // Eq. (35): pushes r away from s
           f += fi;
-          if constexpr (kTally) {
+          if constexpr (kTally) if (counted) {
             repulsion_f = fi;
             add_virial(local.virial[kRepulsion], d, fi);
             const double fm = norm(fi);
@@ -140,12 +142,12 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           f += lf.force_r;
           torque_r += lf.torque_r;
           torque_s += lf.torque_s;
-          if constexpr (kTally) {
+          if constexpr (kTally) if (counted) {
             lubrication_f = lf.force_r;
             add_virial(local.virial[kLubrication], d, lf.force_r);
           }
         }
-        if constexpr (kTally) {
+        if constexpr (kTally) if (counted) {
           if (nbins > 0) {
             // Pair midpoint's z-bin (wrapped for Lees-Edwards images).
             double zm = xr.z + 0.5 * d.z;
@@ -225,7 +227,7 @@ void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel&
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
                      std::vector<std::uint32_t>& out) {
   out.clear();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < p.owned(); ++i) {
     const double lim = model.wall[p.species[i]].reach + p.radius[i] + skin;
     if (p.z[i] < lim || box.L.z - p.z[i] < lim) out.push_back(static_cast<std::uint32_t>(i));
   }

@@ -100,8 +100,7 @@ bool NeighborBuilder::needs_rebuild(double max_displacement2, const NeighborList
   return lim <= 0 || max_displacement2 > lim * lim;
 }
 
-void NeighborBuilder::bin(const ParticleSet& p, const Box& box) {
-  (void)box;
+void NeighborBuilder::bin(const ParticleSet& p) {
   const std::size_t n = p.size();
   const int ncell = nc_[0] * nc_[1] * nc_[2];
   cell_of_.resize(n);
@@ -118,18 +117,26 @@ void NeighborBuilder::bin(const ParticleSet& p, const Box& box) {
 
 void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
                             const std::vector<double>& pair_cut2, int n_species, std::vector<std::uint32_t>& order) {
-  const std::size_t n = p.size();
+  keep_histories(p, list);
+  sort_by_cell(p, box, order);
+  list_pairs(p, list, box, pair_cut2, n_species);
+}
 
-  // 1. Keep the histories of the pairs in contact, keyed by (lower id, higher id).
+// 1. Keep the histories of the pairs in contact, keyed by (lower id, higher id).
+void NeighborBuilder::keep_histories(const ParticleSet& p, const NeighborList& list) {
+  const std::size_t n = p.size();
   kept_.clear();
   for (std::size_t i = 0; i + 1 < list.first.size() && i < n; ++i)
     for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k)
       if (list.touching[k])
-        kept_.push_back({pair_key(p.id[i], p.id[list.partner[k]]), list.shear_x[k], list.shear_y[k], list.shear_z[k]});
-  std::sort(kept_.begin(), kept_.end(), [](const Kept& a, const Kept& b) { return a.key < b.key; });
+        kept_.push_back({p.id[i], p.id[list.partner[k]], list.shear_x[k], list.shear_y[k], list.shear_z[k]});
+}
 
-  // 2. Sort the particles by cell (counting sort) for memory locality in the pair loop.
-  bin(p, box);
+// 2. Sort the particles by cell (counting sort) for memory locality in the pair loop.
+void NeighborBuilder::sort_by_cell(ParticleSet& p, const Box& box, std::vector<std::uint32_t>& order) {
+  (void)box;
+  const std::size_t n = p.size();
+  bin(p);
   order.resize(n);
   {
     std::vector<std::uint32_t>& fill = sorted_;
@@ -139,9 +146,28 @@ void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
   for (auto* v : p.double_arrays()) permute(*v, order, scratch_);
   permute(p.species, order, scratch_int_);
   permute(p.id, order, scratch_id_);
-  bin(p, box);  // now cell_of_ is ascending and cell_start_ indexes the sorted particles
+}
 
-  // 3. Pairs within a_r + a_s + reach + skin, listed under the lower id.
+// 3. Pairs within a_r + a_s + reach + skin, listed under the lower id; pairs of two ghosts are
+//    left to the ranks that own them.
+void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const Box& box,
+                                 const std::vector<double>& pair_cut2, int n_species) {
+  const std::size_t n = p.size(), n_owned = p.owned();
+  // The particles of each cell: members_[cell_start_[c] .. cell_start_[c+1]). With the particles
+  // sorted by cell (one rank) this is the identity; a distributed run's ghosts, appended after
+  // the sorted owned particles, fall into their cells here.
+  bin(p);
+  members_.resize(n);
+  {
+    std::vector<std::uint32_t>& fill = sorted_;
+    fill.assign(cell_start_.begin(), cell_start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
+  }
+  std::sort(kept_.begin(), kept_.end(), [](const PairHistory& a, const PairHistory& b) { return a.key() < b.key(); });
+  // A distributed rebuild may receive a pair's history twice (from both ranks that held it):
+  // the copies are equal, keep one.
+  kept_.erase(std::unique(kept_.begin(), kept_.end(), [](const PairHistory& a, const PairHistory& b) { return a.key() == b.key(); }),
+              kept_.end());
   list.first.assign(n + 1, 0);
   list.partner.clear();
   for (std::size_t i = 0; i < n; ++i) {
@@ -149,9 +175,12 @@ void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
     const Vec3 xi = p.position(i);
     const std::int64_t idi = p.id[i];
     const int si = p.species[i];
+    const bool ghost_i = i >= n_owned;
     for (int c : stencil_[cell_of_[i]]) {
-      for (std::uint32_t j = cell_start_[c]; j < cell_start_[c + 1]; ++j) {
+      for (std::uint32_t m = cell_start_[c]; m < cell_start_[c + 1]; ++m) {
+        const std::uint32_t j = members_[m];
         if (p.id[j] <= idi) continue;
+        if (ghost_i && j >= n_owned) continue;
         int zs;
         const Vec3 d = box.minimum_image(p.position(j) - xi, zs);
         if (norm2(d) < pair_cut2[si * n_species + p.species[j]]) list.partner.push_back(j);
@@ -170,8 +199,8 @@ void NeighborBuilder::build(ParticleSet& p, NeighborList& list, const Box& box,
     for (std::size_t i = 0; i < n; ++i)
       for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k) {
         const std::uint64_t key = pair_key(p.id[i], p.id[list.partner[k]]);
-        auto it = std::lower_bound(kept_.begin(), kept_.end(), key, [](const Kept& a, std::uint64_t b) { return a.key < b; });
-        if (it != kept_.end() && it->key == key) {
+        auto it = std::lower_bound(kept_.begin(), kept_.end(), key, [](const PairHistory& a, std::uint64_t b) { return a.key() < b; });
+        if (it != kept_.end() && it->key() == key) {
           list.shear_x[k] = it->sx;
           list.shear_y[k] = it->sy;
           list.shear_z[k] = it->sz;

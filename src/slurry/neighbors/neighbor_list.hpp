@@ -27,6 +27,14 @@ struct NeighborList {
   std::size_t pairs() const { return partner.size(); }
 };
 
+// The tangential spring of a touching pair, by the pair's ids (lower first), kept across a
+// rebuild (and sent with a particle that changes rank).
+struct PairHistory {
+  std::int64_t lo, hi;
+  double sx, sy, sz;
+  std::uint64_t key() const { return (static_cast<std::uint64_t>(lo) << 32) | static_cast<std::uint64_t>(hi); }
+};
+
 class NeighborBuilder {
  public:
   // max_center_cutoff: largest a_r + a_s + reach_rs (without skin).
@@ -44,17 +52,28 @@ class NeighborBuilder {
   void build(ParticleSet& p, NeighborList& list, const Box& box, const std::vector<double>& pair_cut2_by_species,
              int n_species, std::vector<std::uint32_t>& order);
 
+  // build() in its three stages, for a distributed run, which migrates particles between the
+  // first and the second and makes the ghosts between the second and the third:
+  //  1. keep the histories of the touching pairs of the current list (histories());
+  //  2. re-sort the particles by cell (p without ghosts);
+  //  3. list the pairs with at least one owned particle (ghost-ghost pairs are another rank's)
+  //     and put the kept histories back.
+  void keep_histories(const ParticleSet& p, const NeighborList& list);
+  std::vector<PairHistory>& histories() { return kept_; }
+  void sort_by_cell(ParticleSet& p, const Box& box, std::vector<std::uint32_t>& order);
+  void list_pairs(const ParticleSet& p, NeighborList& list, const Box& box, const std::vector<double>& pair_cut2_by_species,
+                  int n_species);
+
  private:
-  void bin(const ParticleSet& p, const Box& box);
+  void bin(const ParticleSet& p);
   int nc_[3] = {1, 1, 1};
   double cell_size_[3] = {1, 1, 1};
   bool periodic_z_ = false;
   double L_[3] = {1, 1, 1};
-  std::vector<std::uint32_t> cell_start_, cell_of_, sorted_;
+  std::vector<std::uint32_t> cell_start_, cell_of_, sorted_, members_;
   std::vector<std::vector<int>> stencil_;  // unique neighbour cells of each cell
   // Scratch for history carry-over (kept between builds: no allocation once warm).
-  struct Kept { std::uint64_t key; double sx, sy, sz; };
-  std::vector<Kept> kept_;
+  std::vector<PairHistory> kept_;
   std::vector<double> scratch_;
   std::vector<std::int64_t> scratch_id_;
   std::vector<int> scratch_int_;

@@ -12,7 +12,7 @@ namespace slurry {
 
 // v += dt/2 F/m, omega += dt/2 T/I.
 inline void half_kick(ParticleSet& p, double dt) {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();  // ghosts follow their owners
   const double h = 0.5 * dt;
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
@@ -32,7 +32,7 @@ inline void half_kick(ParticleSet& p, double dt) {
 // largest squared displacement since (x0, y0, z0), the positions at the last rebuild.
 inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
                          const std::vector<double>& z0) {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();  // ghosts follow their owners
   const double h = 0.5 * dt;
   double max2 = 0;
 #pragma omp parallel for schedule(static) reduction(max : max2) if (n >= kParallelThreshold)
@@ -55,7 +55,7 @@ inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x
 
 // Back into the primary box (Lees-Edwards crossings also change v_x by -+ gamma-dot Lz).
 inline void wrap_into_box(ParticleSet& p, const Box& box) {
-  const std::size_t n = p.size();
+  const std::size_t n = p.owned();  // ghosts follow their owners
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     double dvx;

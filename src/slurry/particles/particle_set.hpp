@@ -28,7 +28,18 @@ struct ParticleSet {
             &inv_inertia, &wb_x, &wb_y, &wb_z, &wt_x, &wt_y, &wt_z};
   }
 
+  // A distributed run (docs/mpi.md) stores its own particles first, [0, owned()), then the ghost
+  // copies of other ranks' particles within reach, [owned(), size()): the pair loop sees both,
+  // everything else (integration, walls, coupling, tallies, outputs) only the owned ones. On one
+  // rank there are no ghosts and owned() == size().
+  std::size_t ghosts = 0;
+
   std::size_t size() const { return x.size(); }
+  std::size_t owned() const { return x.size() - ghosts; }
+  void drop_ghosts() {
+    resize(owned());
+    ghosts = 0;
+  }
 
   void resize(std::size_t n) {
     for (auto* v : double_arrays()) v->resize(n, 0.0);

@@ -16,7 +16,7 @@ double sphere_slab_volume(double zc, double a, double z0, double z1) {
 
 void SolidProfile::add_sample(const ParticleSet& p) {
   const double dz = Lz_ / bins_;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < p.owned(); ++i) {
     const double a = p.radius[i], zc = p.z[i];
     const int b0 = std::max(0, static_cast<int>(std::floor((zc - a) / dz)));
     const int b1 = std::min(bins_ - 1, static_cast<int>(std::floor((zc + a) / dz)));

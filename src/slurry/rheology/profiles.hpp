@@ -3,6 +3,7 @@
 // each z-slab, and the volume-weighted mean x-velocity of the solid, summed over samples.
 #include <vector>
 
+#include "slurry/core/comm.hpp"
 #include "slurry/particles/particle_set.hpp"
 
 namespace slurry {
@@ -15,7 +16,12 @@ class SolidProfile {
   SolidProfile() = default;
   SolidProfile(int bins, double Lz, double area) : bins_(bins), Lz_(Lz), area_(area), vol_(bins, 0.0), mom_(bins, 0.0) {}
 
-  void add_sample(const ParticleSet& p);
+  void add_sample(const ParticleSet& p);  // the owned particles (a distributed run: reduce() at the end)
+  // Distributed runs: the sums of every rank's own particles (volume and momentum per bin).
+  void reduce(const Comm& comm) {
+    comm.sum(vol_);
+    comm.sum(mom_);
+  }
   // Pair shear stress per bin and contribution (Pa), as StressSample::bin_shear.
   void add_stress(const std::vector<double>& bin_shear);
   double shear_stress(int b, int contribution) const;  // time average

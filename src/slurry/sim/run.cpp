@@ -11,12 +11,14 @@
 #include <nlohmann/json.hpp>
 
 #include "slurry/analysis/scales.hpp"
+#include "slurry/core/comm.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/core/parallel.hpp"
 #include "slurry/io/atomic_file.hpp"
 #include "slurry/io/pvd_collection.hpp"
 #include "slurry/io/run_outputs.hpp"
 #include "slurry/io/vtk_particles.hpp"
+#include "slurry/neighbors/particle_halo.hpp"
 #include "slurry/rheology/profiles.hpp"
 #include "slurry/rheology/time_average.hpp"
 #include "slurry/sim/interrupt.hpp"
@@ -39,6 +41,41 @@ std::string hms(double s) {
   return fmt::format("{}s", t);
 }
 
+// A distributed run's VTK frame: every rank's own particles (with their contact counts) gathered
+// to rank 0, which writes one file as a one-rank run would (sorted by id there).
+void gather_particles(const Simulation& sim, ParticleSet& all, std::vector<int>& contacts) {
+  const ParticleSet& p = sim.particles();
+  const std::vector<int> mine_contacts = sim.contact_counts();
+  constexpr std::size_t kFields = 21;
+  std::vector<double> mine;
+  mine.reserve(kFields * p.owned());
+  for (std::size_t i = 0; i < p.owned(); ++i)
+    mine.insert(mine.end(), {static_cast<double>(p.id[i]), p.x[i], p.y[i], p.z[i], p.vx[i], p.vy[i], p.vz[i], p.wx[i],
+                             p.wy[i], p.wz[i], p.fx[i], p.fy[i], p.fz[i], p.tx[i], p.ty[i], p.tz[i], p.radius[i],
+                             p.inv_mass[i], p.inv_inertia[i], static_cast<double>(p.species[i]),
+                             static_cast<double>(mine_contacts[i])});
+  const std::vector<double> got = sim.comm().gather(mine, 0);
+  const std::size_t n = got.size() / kFields;
+  std::vector<std::size_t> by_id(n);
+  for (std::size_t k = 0; k < n; ++k) by_id[k] = k;
+  std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return got[kFields * a] < got[kFields * b]; });
+  all = ParticleSet{};
+  all.resize(n);
+  contacts.assign(n, 0);
+  for (std::size_t q = 0; q < n; ++q) {
+    const double* r = &got[kFields * by_id[q]];
+    all.id[q] = static_cast<std::int64_t>(r[0]);
+    all.set_position(q, {r[1], r[2], r[3]});
+    all.set_velocity(q, {r[4], r[5], r[6]});
+    all.set_angular_velocity(q, {r[7], r[8], r[9]});
+    all.fx[q] = r[10], all.fy[q] = r[11], all.fz[q] = r[12];
+    all.tx[q] = r[13], all.ty[q] = r[14], all.tz[q] = r[15];
+    all.radius[q] = r[16], all.inv_mass[q] = r[17], all.inv_inertia[q] = r[18];
+    all.species[q] = static_cast<int>(r[19]);
+    contacts[q] = static_cast<int>(r[20]);
+  }
+}
+
 bool finite_sample(const StressSample& s) {
   for (const auto& t : s.sigma)
     for (double v : t.v)
@@ -52,8 +89,20 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   const CaseScales scales = compute_scales(c);
   // Threads: as asked; by default all cores, except for small systems where the per-step
   // synchronisation costs more than the work (below ~1000 particles per thread).
+  // On several ranks the cores of a node are shared among its ranks.
+  const Comm& comm = Comm::world();
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
-  else omp_set_num_threads(default_run_threads(scales.n_particles, omp_get_num_procs()));
+  else
+    omp_set_num_threads(default_run_threads(scales.n_particles / static_cast<std::size_t>(comm.size()),
+                                            std::max(1, omp_get_num_procs() / comm.local_size())));
+  // Distributed runs (docs/mpi.md): every rank runs the loop on its brick and holds the same
+  // (globally reduced) samples; rank 0 alone writes (VTK frames: the particles gathered to it).
+  // Not yet: checkpoints of a distributed run.
+  const bool root = comm.root();
+  if (comm.distributed() && opt.restart)
+    throw InputError("--restart", opt.out.string(),
+                     "a run on one rank: the checkpoints of distributed runs are not implemented yet (docs/mpi.md)");
+
   check_time_step(c, scales, opt.force);
 
   // Everything that can refuse the case (or the checkpoint it continues) happens before the
@@ -108,14 +157,19 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
                                opt.out.string(), sim.strain(), acc.step, total_steps);
   }
 
-  fs::create_directories(opt.out);
-  write_file_atomically(opt.out / "case.toml", to_toml(c));
+  // Rank 0 writes every file; the other ranks' copies of the outputs are the same numbers.
+  const auto write_out = [&](const fs::path& file, const std::string& text) {
+    if (root) write_file_atomically(file, text);
+  };
+  if (root) fs::create_directories(opt.out);
+  write_out(opt.out / "case.toml", to_toml(c));
 
   const auto t0 = Clock::now();
   const double wall_before = acc.wall_seconds;
   // fatal = false (the periodic ones): a failure is reported and the run goes on.
   auto save_checkpoint = [&](const std::string& reason, bool fatal) {
     acc.wall_seconds = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
+    if (comm.distributed()) return;  // not yet (see above); the run loop said so at its start
     try {
       write_run_checkpoint(checkpoint_path, c, sim, acc, threads, reason);
     } catch (const std::exception& e) {
@@ -131,12 +185,19 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   long vtk_every = 0;
   auto write_vtk = [&] {
     const std::string name = fmt::format("particles_{:06d}.vtu", vtk->frames());
-    write_particles_vtu(opt.out / "vtk" / name, sim.particles(), sim.box(), sim.time(), sim.contact_counts());
-    vtk->add_frame(sim.time(), name);
+    if (comm.distributed()) {
+      ParticleSet all;
+      std::vector<int> contacts;
+      gather_particles(sim, all, contacts);
+      if (root) write_particles_vtu(opt.out / "vtk" / name, all, sim.box(), sim.time(), contacts);
+    } else {
+      write_particles_vtu(opt.out / "vtk" / name, sim.particles(), sim.box(), sim.time(), sim.contact_counts());
+    }
+    if (root) vtk->add_frame(sim.time(), name);  // the collection file: rank 0's
     acc.vtk_times.push_back(sim.time());
   };
   if (c.output.vtk) {
-    fs::create_directories(opt.out / "vtk");
+    if (root) fs::create_directories(opt.out / "vtk");
     vtk.emplace(opt.out / "vtk" / "particles.pvd");
     vtk_every = std::max(1L, std::lround(c.output.vtk_every / (gd * dt)));
     if (acc.step == 0) write_vtk();
@@ -144,9 +205,14 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       for (double t : acc.vtk_times) vtk->add_frame(t, fmt::format("particles_{:06d}.vtu", vtk->frames()));
   }
 
-  if (opt.progress)
+  const bool progress = opt.progress && root;
+  if (progress)
     std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
-                             sim.particles().size(), total_steps, dt, c.run.strain, threads);
+                             sim.global_particles(), total_steps, dt, c.run.strain, threads);
+  if (comm.distributed() && root)
+    std::cerr << fmt::format("slurry: {} MPI ranks, domain decomposition {}; no checkpoints are written (not yet "
+                             "implemented for distributed runs)\n",
+                             comm.size(), sim.halo()->decomposition().describe());
 
   const long first_step = acc.step + 1;
   std::string stopped_by;  // why the loop stopped early (a signal, --stop-after-steps)
@@ -181,13 +247,13 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
         return acc.snapshots_written < static_cast<long>(snaps.size()) && smp.strain >= snaps[acc.snapshots_written] - 1e-9;
       };
       if (smp.has_field && due()) {
-        write_file_atomically(opt.out / fmt::format("profiles_strain_{:g}.csv", snaps[acc.snapshots_written]),
+        write_out(opt.out / fmt::format("profiles_strain_{:g}.csv", snaps[acc.snapshots_written]),
                               field_snapshot_csv(smp.field, c.domain.size.z, smp.strain, gd, c.top_wall_velocity()));
         while (due()) ++acc.snapshots_written;
       }
       acc.timeseries += timeseries_row(smp, v);
       // Rewritten every 100 samples, so an interrupted or failed run keeps its history.
-      if (++acc.samples_written % 100 == 0) write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);
+      if (++acc.samples_written % 100 == 0) write_out(opt.out / "timeseries.csv", acc.timeseries);
       if (smp.strain >= c.run.average_from) {
         acc.w_total.push_back(v.total());
         acc.w_fluid.push_back(v.fluid);
@@ -219,19 +285,23 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     // every vtk_every steps, and the last step unless a frame was written shortly before it
     if (vtk && (s % vtk_every == 0 || (s == total_steps && s % vtk_every > vtk_every / 2))) write_vtk();
     const auto now = Clock::now();
-    if (opt.progress && std::chrono::duration<double>(now - last_report).count() > 2.0) {
+    if (progress && std::chrono::duration<double>(now - last_report).count() > 2.0) {
       last_report = now;
       const double el = std::chrono::duration<double>(now - t0).count();
       const double rate = static_cast<double>(s - first_step + 1) / el;
       std::cerr << fmt::format("  strain {:.3f}/{:.3g}  {:.3g} steps/s  {:.3g} particle-steps/s  left {}\n",
-                               sim.strain(), c.run.strain, rate, rate * static_cast<double>(sim.particles().size()),
+                               sim.strain(), c.run.strain, rate, rate * static_cast<double>(sim.global_particles()),
                                hms(static_cast<double>(total_steps - s) / rate));
     }
     acc.step = s;
     // End of the step: stop cleanly on a signal (or after --stop-after-steps), else checkpoint
     // every output.checkpoint_every strain. The last step just finishes the run.
     if (s < total_steps) {
-      if (const int sig = interrupt_signal(); sig != 0) {
+      // A signal reaches the ranks at different steps: they stop together at the first step
+      // any of them saw it (one reduction per step, on several ranks only).
+      int sig = interrupt_signal();
+      if (comm.distributed()) sig = static_cast<int>(comm.max(static_cast<double>(sig)));
+      if (sig != 0) {
         stopped_by = signal_name(sig);
         stop_status = 128 + sig;
         break;
@@ -245,12 +315,12 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     }
   }
   } catch (const std::exception&) {
-    write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);  // what there is, for diagnosis
+    write_out(opt.out / "timeseries.csv", acc.timeseries);  // what there is, for diagnosis
     throw;
   }
   if (!stopped_by.empty()) {
     save_checkpoint(stopped_by, true);
-    write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);
+    write_out(opt.out / "timeseries.csv", acc.timeseries);
     throw RunInterrupted(
         fmt::format("stopped by {} at strain {:.6g} (step {} of {}); the checkpoint and timeseries.csv are in {}; "
                     "continue with: slurry run CASE --out {} --restart",
@@ -259,6 +329,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   }
   save_checkpoint("end", true);
 
+  // The solid profiles were summed over each rank's own particles.
+  if (comm.distributed()) acc.profile.reduce(comm);
   RunResult r;
   const nlohmann::json j = run_summary(c, scales, sim, acc, total_steps, threads, r);
 
@@ -274,8 +346,8 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       fluid_tau[b] = field->fluid_shear_stress(k);
     }
   }
-  write_file_atomically(opt.out / "timeseries.csv", acc.timeseries);
-  if (c.output.profiles) write_file_atomically(opt.out / "profiles.csv", profiles_csv(acc.profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd, field));
+  write_out(opt.out / "timeseries.csv", acc.timeseries);
+  if (c.output.profiles) write_out(opt.out / "profiles.csv", profiles_csv(acc.profile, fluid_ux, c.domain.size.z, fluid_tau, eta * gd, field));
   if (!acc.sep_count.empty() && acc.separation_range > 0) {
     // separations.csv: the gaps of the repulsive pairs, h (bin centre, m), the mean number of
     // pairs per sample in the bin, and the mean |f^i| (N) per sample in the bin.
@@ -284,9 +356,9 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     const double ns = static_cast<double>(std::max<std::size_t>(1, acc.w_total.size()));
     for (std::size_t k = 0; k < acc.sep_count.size(); ++k)
       sep += fmt::format("{:.6g},{:.6g},{:.6g}\n", (static_cast<double>(k) + 0.5) * dh, acc.sep_count[k] / ns, acc.sep_force[k] / ns);
-    write_file_atomically(opt.out / "separations.csv", sep);
+    write_out(opt.out / "separations.csv", sep);
   }
-  write_file_atomically(opt.out / "summary.json", j.dump(2) + "\n");
+  write_out(opt.out / "summary.json", j.dump(2) + "\n");
   return r;
 }
 

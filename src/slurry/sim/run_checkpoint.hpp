@@ -38,8 +38,10 @@ Hdf5File open_run_checkpoint(const std::filesystem::path& file, const Case& c, s
 CheckpointInfo read_checkpoint_info(const Hdf5File& f);
 void restore_accumulators(const Hdf5File& f, RunAccumulators& acc);
 
-// Keys a restart may change: the length of the run, where it writes, how often it checkpoints.
-inline const std::vector<std::string> kRestartMayDiffer = {"run.strain", "run.output", "output.checkpoint_every"};
+// Keys a restart may change: the length of the run, where it writes, how often it checkpoints,
+// how it is cut among MPI ranks.
+inline const std::vector<std::string> kRestartMayDiffer = {"run.strain", "run.output", "output.checkpoint_every",
+                                                            "domain.decomposition"};
 
 // The keys whose values differ between two resolved cases (to_toml texts), as
 // "key = A in the checkpoint, B here" (keys in only one of them included), except `ignore`.

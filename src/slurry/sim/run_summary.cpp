@@ -30,7 +30,7 @@ nlohmann::json run_summary(const Case& c, const CaseScales& scales, const Simula
   r.lubrication = lu.mean;
   r.eta_r_wall = wa.mean;
   r.steps = total_steps;
-  r.n_particles = sim.particles().size();
+  r.n_particles = sim.global_particles();
   r.wall_seconds = wall_seconds;
   r.particle_steps_per_second = static_cast<double>(total_steps) * static_cast<double>(r.n_particles) / wall_seconds;
 
@@ -84,7 +84,7 @@ nlohmann::json run_summary(const Case& c, const CaseScales& scales, const Simula
   j["wall_seconds"] = wall_seconds;
   j["particle_steps_per_second"] = r.particle_steps_per_second;
   j["threads"] = threads;
-  j["ranks"] = 1;
+  j["ranks"] = sim.comm().size();
   j["neighbor_builds"] = sim.neighbor_builds();
   j["fluid_model"] = c.fluid.model;
   j["boundary"] = c.domain.boundary;

@@ -14,7 +14,9 @@
 #include "slurry/analysis/scales.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/coupling/fluid_particle_coupling.hpp"
+#include "slurry/domain/decomposition.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/neighbors/particle_halo.hpp"
 #include "slurry/particles/integrator.hpp"
 #include "slurry/particles/packing_request.hpp"
 
@@ -76,7 +78,7 @@ Packing Simulation::make_packing(const Case& c) {
   return pk;
 }
 
-Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
+Simulation::Simulation(const Case& c, const Packing& packing, const Comm& comm) : case_(c), comm_(&comm) {
 
   model_ = make_interaction_model(c);
   shear_rate_ = c.nominal_shear_rate();
@@ -112,6 +114,14 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
   builder_.configure(box_, max_center, skin);
   list_.skin = skin;
   list_.cutoff = max_center + skin;
+  if (comm.distributed()) {
+    std::array<int, 3> bricks = c.domain.decomposition;
+    if (bricks[0] == 0) bricks = Decomposition::choose(comm.size(), box_, list_.cutoff);
+    if (bricks[0] * bricks[1] * bricks[2] != comm.size())
+      throw InputError("domain.decomposition", fmt::format("[{}, {}, {}]", bricks[0], bricks[1], bricks[2]),
+                       fmt::format("px py pz equal to the number of ranks ({}), or \"auto\"", comm.size()));
+    halo_ = std::make_unique<ParticleHalo>(comm, Decomposition(bricks, box_), list_.cutoff);
+  }
 
   // Particles from the packing, moving with the imposed flow, not rotating.
   const std::size_t n = packing.position.size();
@@ -132,6 +142,21 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
     p_.inv_mass[i] = 1.0 / m;
     p_.inv_inertia[i] = 1.0 / (0.4 * m * packing.radius[i] * packing.radius[i]);
     p_.vx[i] = flow_.velocity_x(packing.position[i].z);
+  }
+  n_global_ = n;
+  if (halo_) {
+    // Every rank was given the whole packing: each keeps the particles of its brick.
+    wrap_into_box(p_, box_);
+    const Decomposition& d = halo_->decomposition();
+    std::size_t w = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (d.owner(p_.position(i)) != comm.rank()) continue;
+      for (auto* v : p_.double_arrays()) (*v)[w] = (*v)[i];
+      p_.species[w] = p_.species[i];
+      p_.id[w] = p_.id[i];
+      ++w;
+    }
+    p_.resize(w);
   }
   resolved_ = c.fluid.model == "resolved";
   if (resolved_) {
@@ -154,7 +179,7 @@ Simulation::Simulation(const Case& c, const Packing& packing) : case_(c) {
     fluid_->initialise_simple_shear();
     CouplingParams cp;
     cp.void_fraction_relaxation = c.fluid.void_fraction_relaxation;
-    coupling_ = std::make_unique<FluidParticleCoupling>(fluid_->grid(), fp, cp);
+    coupling_ = std::make_unique<FluidParticleCoupling>(fluid_->grid(), fp, cp, comm);
   }
   rebuild_neighbors();
   if (resolved_) coupling_->to_fluid(p_, *fluid_);
@@ -202,8 +227,15 @@ double Simulation::bg_relative_viscosity() const {
 }
 
 void Simulation::rebuild_neighbors() {
+  builder_.keep_histories(p_, list_);
+  if (halo_) p_.drop_ghosts();
   wrap_into_box(p_, box_);
-  builder_.build(p_, list_, box_, pair_cut2_, case_.n_species(), order_);
+  // Distributed: particles that left the brick go to their new rank with their histories and
+  // coupling rows; after the re-sort, the ghosts of the partners' particles are appended.
+  if (halo_) halo_->migrate(p_, builder_.histories(), coupling_.get());
+  builder_.sort_by_cell(p_, box_, order_);
+  if (halo_) halo_->make_ghosts(p_);
+  builder_.list_pairs(p_, list_, box_, pair_cut2_, case_.n_species());
   if (!box_.lees_edwards) wall_candidates(p_, model_, box_, list_.skin, wall_candidates_);
   if (has_fluid_ && !resolved_) flow_.update_drag_coefficients(p_, beta_);  // beta follows the new order
 }
@@ -219,8 +251,12 @@ inline double since(Clock::time_point& t) {
 }  // namespace
 
 void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt) {
-  const std::size_t n = p_.size();
+  const std::size_t n = p_.owned();
   auto t = Clock::now();
+  if (halo_) {
+    halo_->update_ghosts(p_);  // the owners' positions and velocities of this step
+    timers_.neighbors += since(t);
+  }
   AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
   if (resolved_ && ambient.lubrication_relative_to_flow && case_.lubrication.enabled) {
     // lubrication.frame = "flow" with the resolved fluid: the relative velocities of Eqs.
@@ -258,7 +294,8 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
 void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   auto t = Clock::now();
   if (box_.lees_edwards) box_.le_offset = std::fmod(box_.le_velocity * (time_ + dt_), box_.L.x);
-  const double moved2 = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0);
+  double moved2 = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0);
+  if (halo_) moved2 = comm_->max(moved2);  // every rank rebuilds when any must
   time_ += dt_;
   ++steps_;
   timers_.integration += since(t);
@@ -308,6 +345,7 @@ void Simulation::sample_lubrication_flow() {
 std::vector<int> Simulation::contact_counts() const {
   std::vector<int> n(p_.size(), 0);
   for (std::size_t i = 0; i < p_.size(); ++i) {
+    const bool own = i < p_.owned();
     for (std::uint32_t q = list_.first[i]; q < list_.first[i + 1]; ++q) {
       const std::uint32_t j = list_.partner[q];
       int zs;
@@ -317,12 +355,13 @@ std::vector<int> Simulation::contact_counts() const {
         ++n[j];
       }
     }
-    if (!box_.lees_edwards) {
+    if (!box_.lees_edwards && own) {
       const double gap = model_.wall[p_.species[i]].contact_gap;
       if (p_.z[i] - p_.radius[i] < gap) ++n[i];
       if (box_.L.z - p_.z[i] - p_.radius[i] < gap) ++n[i];
     }
   }
+  n.resize(p_.owned());  // a ghost's count is its owner's to give
   return n;
 }
 
@@ -340,6 +379,12 @@ StressSample Simulation::step_sampled() {
   }
   WallTally wt;
   advance(&pt, &wt);
+  double ke = 0;  // of the velocity fluctuations about the imposed flow
+  for (std::size_t i = 0; i < p_.owned(); ++i) {
+    const double ux = p_.vx[i] - flow_.velocity_x(p_.z[i]);
+    ke += 0.5 / p_.inv_mass[i] * (ux * ux + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
+  }
+  if (halo_) reduce_tallies(pt, wt, ke);
   StressSample s;
   s.time = time_;
   s.strain = strain();
@@ -387,7 +432,7 @@ StressSample Simulation::step_sampled() {
   const double area = box_.L.x * box_.L.y;
   s.wall_top_shear = wt.force_top.x / area;
   s.wall_bottom_shear = -wt.force_bottom.x / area;
-  s.contacts_per_particle = p_.size() ? 2.0 * static_cast<double>(pt.contacts) / static_cast<double>(p_.size()) : 0.0;
+  s.contacts_per_particle = n_global_ ? 2.0 * static_cast<double>(pt.contacts) / static_cast<double>(n_global_) : 0.0;
   s.wall_contacts = wt.contacts;
   s.max_overlap = pt.max_overlap;
   s.hbar_num = pt.hbar_num;
@@ -395,13 +440,40 @@ StressSample Simulation::step_sampled() {
   s.separation_range = range;
   s.separation_count.assign(pt.separation_count.begin(), pt.separation_count.end());
   s.separation_force.assign(pt.separation_force.begin(), pt.separation_force.end());
-  double ke = 0;
-  for (std::size_t i = 0; i < p_.size(); ++i) {
-    const double ux = p_.vx[i] - flow_.velocity_x(p_.z[i]);
-    ke += 0.5 / p_.inv_mass[i] * (ux * ux + p_.vy[i] * p_.vy[i] + p_.vz[i] * p_.vz[i]);
-  }
   s.kinetic_energy = ke;
   return s;
+}
+
+// The sums of every rank's pairs (each tallied once, by the rank owning its listing particle),
+// walls and particles, in one reduction; the largest overlap in a second.
+void Simulation::reduce_tallies(PairTally& pt, WallTally& wt, double& ke) const {
+  std::vector<double> buf;
+  buf.reserve(40 + 2 * PairTally::kSeparationBins + pt.bin_shear.size() + pt.cell_virial.size());
+  for (const Tensor3& t : pt.virial) buf.insert(buf.end(), t.v.begin(), t.v.end());
+  buf.insert(buf.end(), {static_cast<double>(pt.contacts), pt.hbar_num, pt.hbar_den, wt.force_bottom.x, wt.force_bottom.y,
+                         wt.force_bottom.z, wt.force_top.x, wt.force_top.y, wt.force_top.z,
+                         static_cast<double>(wt.contacts), ke});
+  buf.insert(buf.end(), pt.separation_count.begin(), pt.separation_count.end());
+  buf.insert(buf.end(), pt.separation_force.begin(), pt.separation_force.end());
+  buf.insert(buf.end(), pt.bin_shear.begin(), pt.bin_shear.end());
+  buf.insert(buf.end(), pt.cell_virial.begin(), pt.cell_virial.end());
+  comm_->sum(buf);
+  std::size_t at = 0;
+  for (Tensor3& t : pt.virial)
+    for (double& v : t.v) v = buf[at++];
+  pt.contacts = std::lround(buf[at++]);
+  pt.hbar_num = buf[at++];
+  pt.hbar_den = buf[at++];
+  wt.force_bottom = {buf[at], buf[at + 1], buf[at + 2]};
+  wt.force_top = {buf[at + 3], buf[at + 4], buf[at + 5]};
+  at += 6;
+  wt.contacts = std::lround(buf[at++]);
+  ke = buf[at++];
+  for (double& v : pt.separation_count) v = buf[at++];
+  for (double& v : pt.separation_force) v = buf[at++];
+  for (double& v : pt.bin_shear) v = buf[at++];
+  for (double& v : pt.cell_virial) v = buf[at++];
+  pt.max_overlap = comm_->max(pt.max_overlap);
 }
 
 }  // namespace slurry

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "slurry/core/case.hpp"
+#include "slurry/core/comm.hpp"
 #include "slurry/coupling/prescribed_flow.hpp"
 #include "slurry/domain/box.hpp"
 #include "slurry/interactions/force_buffers.hpp"
@@ -23,6 +24,8 @@ namespace slurry {
 
 class FluidSolver;
 class FluidParticleCoupling;
+class ParticleHalo;
+class Decomposition;
 
 // One sample of the stress by contribution (Pa) and bookkeeping, at a sampling step.
 struct StressSample {
@@ -58,7 +61,10 @@ struct StepTimers {
 
 class Simulation {
  public:
-  Simulation(const Case& c, const Packing& packing);
+  // On several ranks (comm), each rank holds the particles of its brick of the domain
+  // decomposition plus their ghost halo (docs/mpi.md); every rank is given the whole packing.
+  // Tallies (step_sampled) and counts are global on every rank.
+  Simulation(const Case& c, const Packing& packing, const Comm& comm = Comm::world());
   ~Simulation();
   Simulation(Simulation&&) noexcept;
   Simulation& operator=(Simulation&&) noexcept;
@@ -70,6 +76,7 @@ class Simulation {
   StressSample step_sampled();  // one DEM step, tallying the stresses at its force evaluation
 
   const Case& config() const { return case_; }
+  // This rank's particles ([0, owned())) and its ghosts; on one rank, all of them.
   const ParticleSet& particles() const { return p_; }
   ParticleSet& particles() { return p_; }
   const InteractionModel& model() const { return model_; }
@@ -98,6 +105,11 @@ class Simulation {
   std::vector<int> contact_counts() const;
   void reset_timers() { timers_ = {}; }
   std::size_t pair_list_size() const { return list_.pairs(); }
+  // Particles on all ranks together.
+  std::size_t global_particles() const { return n_global_; }
+  const Comm& comm() const { return *comm_; }
+  // Distributed runs: the decomposition and the halo (null on one rank).
+  const ParticleHalo* halo() const { return halo_.get(); }
 
   // Recomputes the forces at the current state without advancing the tangential springs
   // (for the first step, and for probing a state in tests).
@@ -109,9 +121,13 @@ class Simulation {
   void evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt);
   void advance(PairTally* pair_tally, WallTally* wall_tally);
   void rebuild_neighbors();
-  void sample_lubrication_flow();  // u_e and (1/2) curl u_e at each particle (frame "flow", resolved)
+  void sample_lubrication_flow();
+  void reduce_tallies(PairTally& pair_tally, WallTally& wall_tally, double& kinetic_energy) const;  // u_e and (1/2) curl u_e at each particle (frame "flow", resolved)
 
   Case case_;
+  const Comm* comm_;
+  std::unique_ptr<ParticleHalo> halo_;
+  std::size_t n_global_ = 0;
   InteractionModel model_;
   Box box_;
   ParticleSet p_;
