@@ -37,4 +37,9 @@ if(SLURRY_HAVE_MPI)
       set_tests_properties(mpi.consistency.${variant}.np${np} PROPERTIES LABELS mpi TIMEOUT 300)
     endforeach()
   endforeach()
+  # A checkpoint written by 2 ranks continues on 1 and on 3 (tests/mpi/restart_across_ranks.sh).
+  add_test(NAME mpi.restart.np2_to_np1_and_np3
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/restart_across_ranks.sh $<TARGET_FILE:slurry> ${MPIEXEC_EXECUTABLE}
+                   ${SLURRY_MPIEXEC_FLAGS})
+  set_tests_properties(mpi.restart.np2_to_np1_and_np3 PROPERTIES LABELS mpi TIMEOUT 300)
 endif()

@@ -406,6 +406,12 @@ double FluidParticleCoupling::exchange_residual() const {
 void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) {
   const std::size_t n = ids_.size();
   if (ids.empty() || n == 0) return;  // before the first to_fluid nothing is held per particle
+  if (share_position_.size() != n || share_radius_.size() != n || share_slack_.size() != n) {
+    // Not state (a restart does not have them): "unknown", so the next to_fluid recomputes the rows.
+    share_position_.assign(n, Vec3{});
+    share_radius_.assign(n, -1.0);
+    share_slack_.assign(n, -1.0);
+  }
   const bool rows_complete = beta_.size() == n && drag_accumulated_.size() == n && buoyancy_.size() == n &&
                              omega_fluid_.size() == n && fluid_velocity_.size() == n && share_position_.size() == n &&
                              share_radius_.size() == n && share_slack_.size() == n && shares_.particles() == n;

@@ -10,6 +10,11 @@ namespace slurry {
 // particle to its new rank: the fluid coupling's interval sums, for one.
 class ParticleRider {
  public:
+  ParticleRider() = default;
+  ParticleRider(const ParticleRider&) = default;
+  ParticleRider(ParticleRider&&) = default;
+  ParticleRider& operator=(const ParticleRider&) = default;
+  ParticleRider& operator=(ParticleRider&&) = default;
   virtual ~ParticleRider() = default;
   // Appends the rows of the particles `ids` (self-delimiting) to `out` and forgets them.
   virtual void pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) = 0;

@@ -96,12 +96,9 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     omp_set_num_threads(default_run_threads(scales.n_particles / static_cast<std::size_t>(comm.size()),
                                             std::max(1, omp_get_num_procs() / comm.local_size())));
   // Distributed runs (docs/mpi.md): every rank runs the loop on its brick and holds the same
-  // (globally reduced) samples; rank 0 alone writes (VTK frames: the particles gathered to it).
-  // Not yet: checkpoints of a distributed run.
+  // (globally reduced) samples; rank 0 alone writes (VTK frames and checkpoints: the particles
+  // gathered to it, in the one-rank layout, so that a checkpoint continues on any rank count).
   const bool root = comm.root();
-  if (comm.distributed() && opt.restart)
-    throw InputError("--restart", opt.out.string(),
-                     "a run on one rank: the checkpoints of distributed runs are not implemented yet (docs/mpi.md)");
 
   check_time_step(c, scales, opt.force);
 
@@ -131,6 +128,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     CheckpointReader reader(*checkpoint);
     restore_simulation(reader, sim);
     restore_accumulators(*checkpoint, acc);
+    keep_profile_sums_on_root(acc.profile, root);  // a distributed run sums them per rank
     const CheckpointInfo info = read_checkpoint_info(*checkpoint);
     checkpoint.reset();
     if (acc.step > total_steps)
@@ -139,7 +137,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
                                    "expected run.strain >= {:.6g}",
                                    opt.out.string(), sim.strain(), acc.step, sim.strain()));
     if (acc.step == total_steps && fs::exists(opt.out / "summary.json")) {
-      if (opt.progress)
+      if (opt.progress && root)
         std::cerr << fmt::format("slurry: the run in {} is already complete (strain {:.6g}, {} steps); nothing to do\n",
                                  opt.out.string(), sim.strain(), total_steps);
       RunResult done;
@@ -148,11 +146,11 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
       done.n_particles = sim.particles().size();
       return done;
     }
-    if (info.threads != threads)
+    if (info.threads != threads && root)
       std::cerr << fmt::format("slurry: WARNING: the checkpoint was written with {} thread(s), this run uses {}: it "
                                "continues statistically, not bit for bit (use --threads {})\n",
                                info.threads, threads, info.threads);
-    if (opt.progress)
+    if (opt.progress && root)
       std::cerr << fmt::format("slurry: continuing {} from its checkpoint at strain {:.6g} (step {} of {})\n",
                                opt.out.string(), sim.strain(), acc.step, total_steps);
   }
@@ -169,9 +167,16 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   // fatal = false (the periodic ones): a failure is reported and the run goes on.
   auto save_checkpoint = [&](const std::string& reason, bool fatal) {
     acc.wall_seconds = wall_before + std::chrono::duration<double>(Clock::now() - t0).count();
-    if (comm.distributed()) return;  // not yet (see above); the run loop said so at its start
+    GatheredSimulationPtr whole;
+    std::optional<RunAccumulators> reduced;
+    if (comm.distributed()) {  // collective: the particles to rank 0, the profile sums reduced
+      whole = gather_simulation(sim);
+      reduced.emplace(acc);
+      reduced->profile.reduce(comm);
+      if (!root) return;
+    }
     try {
-      write_run_checkpoint(checkpoint_path, c, sim, acc, threads, reason);
+      write_run_checkpoint(checkpoint_path, c, sim, reduced ? *reduced : acc, threads, reason, whole.get());
     } catch (const std::exception& e) {
       if (fatal) throw RuntimeFailure(std::string("cannot write the checkpoint: ") + e.what());
       std::cerr << "slurry: WARNING: cannot write the checkpoint (the previous one is kept): " << e.what() << "\n";
@@ -209,10 +214,9 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   if (progress)
     std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
                              sim.global_particles(), total_steps, dt, c.run.strain, threads);
-  if (comm.distributed() && root)
-    std::cerr << fmt::format("slurry: {} MPI ranks, domain decomposition {}; no checkpoints are written (not yet "
-                             "implemented for distributed runs)\n",
-                             comm.size(), sim.halo()->decomposition().describe());
+  if (comm.distributed() && progress)
+    std::cerr << fmt::format("slurry: {} MPI ranks, domain decomposition {}\n", comm.size(),
+                             sim.halo()->decomposition().describe());
 
   const long first_step = acc.step + 1;
   std::string stopped_by;  // why the loop stopped early (a signal, --stop-after-steps)

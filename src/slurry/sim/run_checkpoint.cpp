@@ -1,4 +1,5 @@
 #include "slurry/sim/run_checkpoint.hpp"
+#include "slurry/sim/simulation_checkpoint.hpp"
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -49,17 +50,19 @@ std::vector<std::string> case_differences(const std::string& checkpoint_toml, co
 }
 
 void write_run_checkpoint(const std::filesystem::path& file, const Case& c, const Simulation& sim,
-                          const RunAccumulators& acc, int threads, const std::string& reason) {
+                          const RunAccumulators& acc, int threads, const std::string& reason,
+                          const GatheredSimulation* whole) {
   write_checkpoint_file(file, [&](CheckpointWriter& w) {
     Hdf5File& f = w.file();
     f.set_string_attribute("/", "slurry_version", SLURRY_VERSION);
     f.set_string_attribute("/", "reason", reason);
     f.set_attribute<std::int64_t>("/", "step", acc.step);
     f.set_attribute<double>("/", "strain", sim.strain());
-    f.set_attribute<std::uint64_t>("/", "n_particles", sim.particles().size());
+    f.set_attribute<std::uint64_t>("/", "n_particles", sim.global_particles());
     f.set_attribute<std::int32_t>("/", "threads", threads);
+    f.set_attribute<std::int32_t>("/", "ranks", sim.comm().size());
     f.write_string("/case", to_toml(c));
-    save_simulation(w, sim);
+    save_simulation(w, sim, whole);
     // The visitor takes non-const references for both directions; the writer only reads them.
     w.group("run", [&] { const_cast<RunAccumulators&>(acc).io(w); });
   });

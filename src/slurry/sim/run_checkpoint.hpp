@@ -14,6 +14,8 @@
 
 namespace slurry {
 
+struct GatheredSimulation;
+
 inline constexpr const char* kCheckpointFile = "checkpoint.h5";
 
 // What the root of a checkpoint says about it.
@@ -28,8 +30,12 @@ struct CheckpointInfo {
 };
 
 // Writes `file` atomically (a failure leaves an existing checkpoint as it was).
+// A distributed run: rank 0 writes, with `whole` from gather_simulation (collective) and the
+// accumulators' profile sums reduced over the ranks; the file is then the one a one-rank run
+// would write (root attribute `ranks` says how many wrote it) and continues on any rank count.
 void write_run_checkpoint(const std::filesystem::path& file, const Case& c, const Simulation& sim,
-                          const RunAccumulators& acc, int threads, const std::string& reason);
+                          const RunAccumulators& acc, int threads, const std::string& reason,
+                          const GatheredSimulation* whole = nullptr);
 
 // Opens `file` and checks it against the case: format and version, the case's keys (all but
 // kRestartMayDiffer must be equal), the particle count (n_particles_expected; 0 = unknown).

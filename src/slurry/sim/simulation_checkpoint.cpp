@@ -4,11 +4,27 @@
 
 #include <array>
 
+#include <algorithm>
+#include <optional>
+#include <unordered_map>
+
 #include "slurry/core/error.hpp"
 #include "slurry/coupling/fluid_particle_coupling.hpp"
+#include "slurry/domain/decomposition.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/neighbors/particle_halo.hpp"
+#include "slurry/particles/integrator.hpp"
 
 namespace slurry {
+
+struct GatheredSimulation {
+  ParticleSet particles;
+  NeighborList list;
+  std::vector<double> beta;
+  std::optional<FluidParticleCoupling> coupling;  // the rows of every particle, in `particles`' order
+};
+
+void GatheredSimulationDeleter::operator()(GatheredSimulation* g) const { delete g; }
 
 // The private state of the classes that declare it a friend, listed once for both directions.
 struct CheckpointAccess {
@@ -190,6 +206,168 @@ struct CheckpointAccess {
         throw Hdf5Error(fmt::format("{}: the profile sums do not fit together", ar.current_group()));
   }
 
+  // Collective: every rank's owned particles (with beta), the touching pairs listed under them
+  // (each pair once) and their coupling rows, to rank 0, sorted by id there.
+  static GatheredSimulationPtr gather(const Simulation& s) {
+    const Comm& comm = *s.comm_;
+    const ParticleSet& p = s.p_;
+    const std::size_t n = p.owned();
+    constexpr std::size_t kRow = 27;  // 24 arrays, species, id, beta
+    const bool has_beta = !s.beta_.empty();
+    std::vector<double> mine;
+    mine.reserve(kRow * n);
+    ParticleSet& pm = const_cast<ParticleSet&>(p);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (auto* v : pm.double_arrays()) mine.push_back((*v)[i]);
+      mine.push_back(static_cast<double>(p.species[i]));
+      mine.push_back(static_cast<double>(p.id[i]));
+      mine.push_back(has_beta && i < s.beta_.size() ? s.beta_[i] : 0.0);
+    }
+    std::vector<double> hist;
+    const NeighborList& l = s.list_;
+    for (std::size_t i = 0; i < n && i + 1 < l.first.size(); ++i)
+      for (std::uint32_t q = l.first[i]; q < l.first[i + 1]; ++q)
+        if (l.touching[q])
+          hist.insert(hist.end(), {static_cast<double>(p.id[i]), static_cast<double>(p.id[l.partner[q]]), l.shear_x[q],
+                                   l.shear_y[q], l.shear_z[q]});
+    std::vector<double> rows;
+    if (s.coupling_) {
+      FluidParticleCoupling copy = *s.coupling_;
+      const std::vector<std::int64_t> ids = copy.ids_;
+      copy.pack_and_drop(ids, rows);
+    }
+    const std::vector<double> all = comm.gather(mine, 0), all_hist = comm.gather(hist, 0), all_rows = comm.gather(rows, 0);
+    if (!comm.root()) return nullptr;
+
+    GatheredSimulationPtr g(new GatheredSimulation);
+    const std::size_t total = all.size() / kRow;
+    std::vector<std::size_t> by_id(total);
+    for (std::size_t k = 0; k < total; ++k) by_id[k] = k;
+    std::sort(by_id.begin(), by_id.end(), [&](std::size_t a, std::size_t b) { return all[kRow * a + 25] < all[kRow * b + 25]; });
+    ParticleSet& w = g->particles;
+    w.resize(total);
+    if (has_beta) g->beta.resize(total);
+    std::unordered_map<std::int64_t, std::uint32_t> index;
+    for (std::size_t q = 0; q < total; ++q) {
+      const double* r = &all[kRow * by_id[q]];
+      std::size_t at = 0;
+      for (auto* v : w.double_arrays()) (*v)[q] = r[at++];
+      w.species[q] = static_cast<int>(r[at++]);
+      w.id[q] = static_cast<std::int64_t>(r[at++]);
+      if (has_beta) g->beta[q] = r[at];
+      index[w.id[q]] = static_cast<std::uint32_t>(q);
+    }
+    // The pair list: the touching pairs only, under the lower id as always.
+    NeighborList& nl = g->list;
+    nl.first.assign(total + 1, 0);
+    std::vector<std::array<double, 5>> h;
+    for (std::size_t k = 0; k + 4 < all_hist.size(); k += 5)
+      h.push_back({all_hist[k], all_hist[k + 1], all_hist[k + 2], all_hist[k + 3], all_hist[k + 4]});
+    std::sort(h.begin(), h.end(), [&](const auto& a, const auto& b) {
+      return index.at(static_cast<std::int64_t>(a[0])) < index.at(static_cast<std::int64_t>(b[0]));
+    });
+    for (const auto& e : h) {
+      ++nl.first[index.at(static_cast<std::int64_t>(e[0])) + 1];
+      nl.partner.push_back(index.at(static_cast<std::int64_t>(e[1])));
+      nl.shear_x.push_back(e[2]);
+      nl.shear_y.push_back(e[3]);
+      nl.shear_z.push_back(e[4]);
+      nl.touching.push_back(1);
+    }
+    for (std::size_t i = 0; i < total; ++i) nl.first[i + 1] += nl.first[i];
+    nl.x0 = w.x;
+    nl.y0 = w.y;
+    nl.z0 = w.z;
+    nl.le_offset0 = l.le_offset0;
+    nl.skin = l.skin;
+    nl.cutoff = l.cutoff;
+    nl.builds = l.builds;
+    if (s.coupling_) {
+      g->coupling.emplace(*s.coupling_);
+      FluidParticleCoupling& c = *g->coupling;
+      std::vector<double> scratch;
+      const std::vector<std::int64_t> own = c.ids_;
+      c.pack_and_drop(own, scratch);
+      c.unpack(all_rows);
+      c.follow_ids(w);  // the rows in the order of the sorted particles
+    }
+    return g;
+  }
+
+  static void save(CheckpointWriter& w, Simulation& s, GatheredSimulation* g) {
+    if (!g) {
+      simulation(w, s);
+      return;
+    }
+    // The gathered state in place of rank 0's own while it is written.
+    std::vector<std::uint32_t> no_order, no_walls;
+    std::swap(s.p_, g->particles);
+    std::swap(s.list_, g->list);
+    std::swap(s.beta_, g->beta);
+    std::swap(s.order_, no_order);
+    std::swap(s.wall_candidates_, no_walls);
+    if (g->coupling) std::swap(*s.coupling_, *g->coupling);
+    try {
+      simulation(w, s);
+    } catch (...) {
+      std::swap(s.p_, g->particles);
+      std::swap(s.list_, g->list);
+      std::swap(s.beta_, g->beta);
+      std::swap(s.order_, no_order);
+      std::swap(s.wall_candidates_, no_walls);
+      if (g->coupling) std::swap(*s.coupling_, *g->coupling);
+      throw;
+    }
+    std::swap(s.p_, g->particles);
+    std::swap(s.list_, g->list);
+    std::swap(s.beta_, g->beta);
+    std::swap(s.order_, no_order);
+    std::swap(s.wall_candidates_, no_walls);
+    if (g->coupling) std::swap(*s.coupling_, *g->coupling);
+  }
+
+  // After restoring a whole (one-rank layout) state: keep this rank's particles and their
+  // coupling rows, and rebuild the pair list (with the restored histories) and the halo, as a
+  // neighbour rebuild does. On one rank it only rebuilds.
+  static void redistribute(Simulation& s) {
+    ParticleSet& p = s.p_;
+    s.builder_.keep_histories(p, s.list_);
+    wrap_into_box(p, s.box_);
+    if (s.halo_) {
+      const Decomposition& d = s.halo_->decomposition();
+      const int me = s.comm_->rank();
+      std::vector<std::int64_t> elsewhere;
+      std::size_t w = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        if (d.owner(p.position(i)) != me) {
+          elsewhere.push_back(p.id[i]);
+          continue;
+        }
+        for (auto* v : p.double_arrays()) (*v)[w] = (*v)[i];
+        p.species[w] = p.species[i];
+        p.id[w] = p.id[i];
+        ++w;
+      }
+      p.resize(w);
+      if (s.coupling_) {
+        std::vector<double> scratch;
+        s.coupling_->pack_and_drop(elsewhere, scratch);
+      }
+    }
+    s.builder_.sort_by_cell(p, s.box_, s.order_);
+    if (s.halo_) s.halo_->make_ghosts(p);
+    s.builder_.list_pairs(p, s.list_, s.box_, s.pair_cut2_, s.case_.n_species());
+    s.wall_candidates_.clear();
+    if (!s.box_.lees_edwards) wall_candidates(p, s.model_, s.box_, s.list_.skin, s.wall_candidates_);
+    if (s.has_fluid_ && !s.resolved_) s.flow_.update_drag_coefficients(p, s.beta_);
+  }
+
+  static void keep_sums(SolidProfile& prof, bool root) {
+    if (root) return;
+    std::fill(prof.vol_.begin(), prof.vol_.end(), 0.0);
+    std::fill(prof.mom_.begin(), prof.mom_.end(), 0.0);
+  }
+
   static void check(Simulation& s, std::size_t n_expected) {
     auto bad = [](const std::string& what, std::size_t got, std::size_t want) {
       throw InputError("--restart", "the checkpoint",
@@ -236,9 +414,16 @@ struct CheckpointAccess {
 void checkpoint_io(CheckpointWriter& w, SolidProfile& profile) { CheckpointAccess::profile(w, profile); }
 void checkpoint_io(CheckpointReader& r, SolidProfile& profile) { CheckpointAccess::profile(r, profile); }
 
-void save_simulation(CheckpointWriter& w, const Simulation& sim) {
-  // The visitor takes non-const references for both directions; the writer only reads them.
-  w.group("simulation", [&] { CheckpointAccess::simulation(w, const_cast<Simulation&>(sim)); });
+GatheredSimulationPtr gather_simulation(const Simulation& sim) { return CheckpointAccess::gather(sim); }
+
+void keep_profile_sums_on_root(SolidProfile& profile, bool root) { CheckpointAccess::keep_sums(profile, root); }
+
+void save_simulation(CheckpointWriter& w, const Simulation& sim, const GatheredSimulation* whole) {
+  // The visitor takes non-const references for both directions; the writer only reads them
+  // (and puts back what it swapped in).
+  w.group("simulation", [&] {
+    CheckpointAccess::save(w, const_cast<Simulation&>(sim), const_cast<GatheredSimulation*>(whole));
+  });
 }
 
 Packing checkpoint_packing(const CheckpointReader& r) {
@@ -264,7 +449,10 @@ Packing checkpoint_packing(const CheckpointReader& r) {
 }
 
 void restore_simulation(CheckpointReader& r, Simulation& sim) {
-  const std::size_t n = sim.particles().size();
+  const std::size_t n = sim.global_particles();
+  const int written_by =
+      r.file().has_attribute("/", "ranks") ? r.file().attribute<std::int32_t>("/", "ranks") : 1;
+  sim.particles().ghosts = 0;  // the checkpoint holds every particle, no ghosts
   try {
     bool resolved = false;
     r.group("simulation", [&] { r.value("resolved", resolved); });
@@ -276,6 +464,7 @@ void restore_simulation(CheckpointReader& r, Simulation& sim) {
     throw InputError("--restart", "the checkpoint", std::string("damaged: ") + e.what());
   }
   CheckpointAccess::check(sim, n);
+  if (written_by > 1 || sim.comm().distributed()) CheckpointAccess::redistribute(sim);
 }
 
 }  // namespace slurry
