@@ -17,6 +17,7 @@
 
 #include "slurry/app/bench_systems.hpp"
 #include "slurry/app/commands.hpp"
+#include "slurry/core/comm.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/sim/simulation.hpp"
 
@@ -61,7 +62,8 @@ struct BenchResult {
   bool available = true;
   std::string reason;
   std::size_t n_particles = 0;
-  int threads = 1;
+  int threads = 1;  // per rank
+  int ranks = 1;    // MPI ranks (docs/mpi.md); the split is rank 0's, the wall time the slowest rank's
   std::int64_t pre_steps = 0, steps = 0;
   double dt = 0, shear_rate = 0;
   double packing_seconds = 0, build_seconds = 0, pre_shear_seconds = 0, wall_seconds = 0;
@@ -92,6 +94,8 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
   r.pre_steps = o.pre_steps >= 0 ? o.pre_steps : sched.pre_steps;
   r.steps = o.steps > 0 ? o.steps : sched.steps;
   r.threads = omp_get_max_threads();
+  const Comm& comm = Comm::world();
+  r.ranks = comm.size();
 
   auto t0 = Clock::now();
   const Packing packing = Simulation::make_packing(sys.c);
@@ -101,10 +105,10 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
   Simulation sim(sys.c, packing);
   if (sys.affine_start) {
     ParticleSet& p = sim.particles();
-    for (std::size_t i = 0; i < p.size(); ++i) p.vx[i] = sim.shear_rate() * p.z[i];
+    for (std::size_t i = 0; i < p.owned(); ++i) p.vx[i] = sim.shear_rate() * p.z[i];
   }
   r.build_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
-  r.n_particles = sim.particles().size();
+  r.n_particles = sim.global_particles();
   r.dt = sim.time_step();
   r.shear_rate = sim.shear_rate();
 
@@ -114,7 +118,7 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
   const Memory mem = memory_now();
   r.rss_after = mem.rss;
   r.peak = mem.peak;
-  r.bytes_per_particle = (r.rss_after - r.rss_before) / static_cast<double>(r.n_particles);
+  r.bytes_per_particle = (r.rss_after - r.rss_before) / static_cast<double>(std::max<std::size_t>(1, sim.particles().owned()));
 
   // Timed window: ten sampling steps spread over it (the "output" share of a real run).
   const std::int64_t sample_every = std::max<std::int64_t>(1, r.steps / 10);
@@ -135,9 +139,9 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
     r.wall_top_shear += s.wall_top_shear;
     r.max_overlap = std::max(r.max_overlap, s.max_overlap);
   }
-  r.wall_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  r.wall_seconds = comm.max(std::chrono::duration<double>(Clock::now() - t1).count());  // the slowest rank's
   r.neighbor_builds = sim.neighbor_builds() - builds0;
-  r.pair_list_size = sim.pair_list_size();
+  r.pair_list_size = static_cast<std::size_t>(comm.sum(static_cast<long long>(sim.pair_list_size())));
   if (r.samples > 0) {
     const double k = 1.0 / r.samples;
     r.contacts_per_particle *= k;
@@ -156,15 +160,16 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
 
   const double particle_steps = static_cast<double>(r.n_particles) * static_cast<double>(r.steps);
   r.particle_steps_per_second = r.wall_seconds > 0 ? particle_steps / r.wall_seconds : 0.0;
-  r.per_thread = r.particle_steps_per_second / r.threads;
+  r.per_thread = r.particle_steps_per_second / (r.threads * r.ranks);
   const double strain = static_cast<double>(r.steps) * r.dt * r.shear_rate;
   r.seconds_per_particle_strain = r.wall_seconds / (static_cast<double>(r.n_particles) * strain);
 
   // A benchmark of a broken state is no benchmark: finite numbers, overlaps well below 5% of the
   // smaller radius (the Hooke contacts here stay near 1e-4).
   bool sane = std::isfinite(r.shear_stress) && std::isfinite(r.contacts_per_particle) && r.max_overlap < 0.05;
-  for (std::size_t i = 0; i < sim.particles().size() && sane; ++i)
+  for (std::size_t i = 0; i < sim.particles().owned() && sane; ++i)
     sane = std::isfinite(sim.particles().x[i]) && std::isfinite(sim.particles().vx[i]);
+  sane = !comm.any(!sane);
   if (!sane) {
     if (sys.c.lees_edwards()) {
       // Lees-Edwards is new in the engine: refuse to print a number for a state that went wrong.
@@ -191,6 +196,7 @@ nlohmann::json to_json(const BenchResult& r) {
   }
   j["n_particles"] = r.n_particles;
   j["threads"] = r.threads;
+  j["ranks"] = r.ranks;
   j["steps"] = r.steps;
   j["pre_steps"] = r.pre_steps;
   j["time_step"] = r.dt;
@@ -227,8 +233,8 @@ void print_text(const BenchResult& r) {
     return;
   }
   std::cout << fmt::format("{}: {}\n", r.name, r.description);
-  std::cout << fmt::format("  {} particles, {} thread(s), {} timed steps after {} pre-shear steps (dt {:g} s, {:g} 1/s)\n",
-                           r.n_particles, r.threads, r.steps, r.pre_steps, r.dt, r.shear_rate);
+  std::cout << fmt::format("  {} particles, {}{} thread(s), {} timed steps after {} pre-shear steps (dt {:g} s, {:g} 1/s)\n",
+                           r.n_particles, r.ranks > 1 ? fmt::format("{} ranks x ", r.ranks) : "", r.threads, r.steps, r.pre_steps, r.dt, r.shear_rate);
   std::cout << fmt::format("  throughput {:.3g} particle-steps/s ({:.3g} per thread); {:.3g} s per particle per strain; "
                            "{:.3g} s timed\n",
                            r.particle_steps_per_second, r.per_thread, r.seconds_per_particle_strain, r.wall_seconds);
@@ -294,6 +300,9 @@ void add_bench_command(CLI::App& app) {
   // and exits without benchmarking.
   cmd->add_option("--write-lammps", o->write_lammps, "")->group("");
   cmd->callback([o] {
+    // Several MPI ranks: each runs its brick of every system; rank 0 reports.
+    const Comm& comm = Comm::world();
+    if (!comm.root()) std::cout.setstate(std::ios::failbit);
     if (o->threads > 0) omp_set_num_threads(o->threads);
     const std::size_t n = o->particles > 0 ? o->particles : bench::kReferenceParticles;
     const auto systems = select(bench::standard_systems(n), o->names);
@@ -307,11 +316,12 @@ void add_bench_command(CLI::App& app) {
       return;
     }
     if (!o->json)
-      std::cout << fmt::format("slurry bench: {} thread(s) of {} cores{}\n\n", omp_get_max_threads(), omp_get_num_procs(),
-                               o->quick ? ", quick schedules" : "");
+      std::cout << fmt::format("slurry bench: {}{} thread(s) of {} cores{}\n\n",
+                               comm.distributed() ? fmt::format("{} MPI ranks x ", comm.size()) : "", omp_get_max_threads(),
+                               omp_get_num_procs(), o->quick ? ", quick schedules" : "");
     auto list = nlohmann::json::array();
     for (const auto& s : systems) {
-      if (s.available) std::cerr << "bench: " << s.name << " ...\n";
+      if (s.available && comm.root()) std::cerr << "bench: " << s.name << " ...\n";
       const BenchResult r = run_system(s, *o);
       if (o->json) list.push_back(to_json(r));
       else {

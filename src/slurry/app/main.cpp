@@ -39,11 +39,12 @@ int main(int argc, char** argv) {
   slurry::add_analyze_command(app);
   slurry::add_sweep_command(app);
   try {
-    // Of the sub-commands only `run` is distributed; the others would repeat their work and
-    // their output on every rank.
-    if (slurry::Comm::world().distributed() && (argc < 2 || std::string(argv[1]) != "run"))
+    // Of the sub-commands only `run` and `bench` are distributed; the others would repeat their
+    // work and their output on every rank.
+    if (slurry::Comm::world().distributed() &&
+        (argc < 2 || (std::string(argv[1]) != "run" && std::string(argv[1]) != "bench")))
       throw slurry::InputError("mpirun -np", std::to_string(slurry::Comm::world().size()),
-                               "one rank for every sub-command but `slurry run` (docs/mpi.md)");
+                               "one rank for every sub-command but `slurry run` and `slurry bench` (docs/mpi.md)");
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     const int rc = slurry::Comm::world().root() ? app.exit(e) : (e.get_exit_code() == 0 ? 0 : 1);
