@@ -29,17 +29,22 @@ if(SLURRY_HAVE_MPI)
   add_executable(mpi_consistency mpi/mpi_consistency.cpp)
   target_link_libraries(mpi_consistency PRIVATE slurry_lib slurry_warnings)
   set(SLURRY_MPIEXEC_FLAGS --oversubscribe --bind-to none --allow-run-as-root)
+  # Containers often forbid the cross-process memory access of OpenMPI's shared-memory transport
+  # (vader's single copy): copy through the shared buffers instead, which works everywhere.
+  set(SLURRY_MPI_TEST_ENV OMPI_MCA_btl_vader_single_copy_mechanism=none)
   foreach(variant walls walls-x lees-edwards)
     foreach(np 2 3)
       add_test(NAME mpi.consistency.${variant}.np${np}
                COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} ${SLURRY_MPIEXEC_FLAGS} ${MPIEXEC_PREFLAGS}
                        $<TARGET_FILE:mpi_consistency> ${MPIEXEC_POSTFLAGS} ${variant})
-      set_tests_properties(mpi.consistency.${variant}.np${np} PROPERTIES LABELS mpi TIMEOUT 300)
+      set_tests_properties(mpi.consistency.${variant}.np${np} PROPERTIES LABELS mpi TIMEOUT 300
+                           ENVIRONMENT ${SLURRY_MPI_TEST_ENV})
     endforeach()
   endforeach()
   # A checkpoint written by 2 ranks continues on 1 and on 3 (tests/mpi/restart_across_ranks.sh).
   add_test(NAME mpi.restart.np2_to_np1_and_np3
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/restart_across_ranks.sh $<TARGET_FILE:slurry> ${MPIEXEC_EXECUTABLE}
                    ${SLURRY_MPIEXEC_FLAGS})
-  set_tests_properties(mpi.restart.np2_to_np1_and_np3 PROPERTIES LABELS mpi TIMEOUT 300)
+  set_tests_properties(mpi.restart.np2_to_np1_and_np3 PROPERTIES LABELS mpi TIMEOUT 300
+                       ENVIRONMENT ${SLURRY_MPI_TEST_ENV})
 endif()
