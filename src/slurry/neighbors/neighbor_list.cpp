@@ -153,12 +153,13 @@ void NeighborBuilder::sort_by_cell(ParticleSet& p, const Box& box, std::vector<s
 void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const Box& box,
                                  const std::vector<double>& pair_cut2, int n_species) {
   const std::size_t n = p.size(), n_owned = p.owned();
-  // The particles of each cell: members_[cell_start_[c] .. cell_start_[c+1]). With the particles
-  // sorted by cell (one rank) this is the identity; a distributed run's ghosts, appended after
-  // the sorted owned particles, fall into their cells here.
+  // The particles of each cell: [cell_start_[c], cell_start_[c+1]) indexes them directly when
+  // they are sorted by cell (one rank); a distributed run's ghosts, appended after the sorted
+  // owned particles, are found through members_ (the same ranges, sorted by cell here).
   bin(p);
-  members_.resize(n);
-  {
+  const bool direct = p.ghosts == 0;
+  if (!direct) {
+    members_.resize(n);
     std::vector<std::uint32_t>& fill = sorted_;
     fill.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) members_[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
@@ -178,7 +179,7 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
     const bool ghost_i = i >= n_owned;
     for (int c : stencil_[cell_of_[i]]) {
       for (std::uint32_t m = cell_start_[c]; m < cell_start_[c + 1]; ++m) {
-        const std::uint32_t j = members_[m];
+        const std::uint32_t j = direct ? m : members_[m];
         if (p.id[j] <= idi) continue;
         if (ghost_i && j >= n_owned) continue;
         int zs;
