@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <type_traits>
 
 namespace slurry {
 namespace {
@@ -171,23 +172,30 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
               kept_.end());
   list.first.assign(n + 1, 0);
   list.partner.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    list.first[i] = static_cast<std::uint32_t>(list.partner.size());
-    const Vec3 xi = p.position(i);
-    const std::int64_t idi = p.id[i];
-    const int si = p.species[i];
-    const bool ghost_i = i >= n_owned;
-    for (int c : stencil_[cell_of_[i]]) {
-      for (std::uint32_t m = cell_start_[c]; m < cell_start_[c + 1]; ++m) {
-        const std::uint32_t j = direct ? m : members_[m];
-        if (p.id[j] <= idi) continue;
-        if (ghost_i && j >= n_owned) continue;
-        int zs;
-        const Vec3 d = box.minimum_image(p.position(j) - xi, zs);
-        if (norm2(d) < pair_cut2[si * n_species + p.species[j]]) list.partner.push_back(j);
+  // One loop, compiled twice: without ghosts (one rank) it is the loop of before issue 8.
+  const auto scan = [&](auto with_ghosts) {
+    constexpr bool kGhosts = decltype(with_ghosts)::value;
+    for (std::size_t i = 0; i < n; ++i) {
+      list.first[i] = static_cast<std::uint32_t>(list.partner.size());
+      const Vec3 xi = p.position(i);
+      const std::int64_t idi = p.id[i];
+      const int si = p.species[i];
+      [[maybe_unused]] const bool ghost_i = kGhosts && i >= n_owned;
+      for (int c : stencil_[cell_of_[i]]) {
+        for (std::uint32_t m = cell_start_[c]; m < cell_start_[c + 1]; ++m) {
+          const std::uint32_t j = kGhosts ? members_[m] : m;
+          if (p.id[j] <= idi) continue;
+          if constexpr (kGhosts)
+            if (ghost_i && j >= n_owned) continue;
+          int zs;
+          const Vec3 d = box.minimum_image(p.position(j) - xi, zs);
+          if (norm2(d) < pair_cut2[si * n_species + p.species[j]]) list.partner.push_back(j);
+        }
       }
     }
-  }
+  };
+  if (direct) scan(std::false_type{});
+  else scan(std::true_type{});
   list.first[n] = static_cast<std::uint32_t>(list.partner.size());
 
   // 4. Histories back onto the new list.
