@@ -118,7 +118,8 @@ def fig6b(rep, prefix):
 
 def jamming_and_lambda(rep, prefix, which, suffix):
     sw = sweeps(rep)[:which]
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.6))
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(9.5, 3.6))
+    fig.subplots_adjust(wspace=0.32)
     for k, (label, rows) in enumerate(sw):
         x = [r["rate_ratio"] for r in rows]
         if k == 0 or which > 1:
