@@ -301,29 +301,22 @@ struct CheckpointAccess {
     }
     // The gathered state in place of rank 0's own while it is written.
     std::vector<std::uint32_t> no_order, no_walls;
-    std::swap(s.p_, g->particles);
-    std::swap(s.list_, g->list);
-    std::swap(s.beta_, g->beta);
-    std::swap(s.order_, no_order);
-    std::swap(s.wall_candidates_, no_walls);
-    if (g->coupling) std::swap(*s.coupling_, *g->coupling);
-    try {
-      simulation(w, s);
-    } catch (...) {
+    const auto exchange = [&] {  // swaps the gathered state in, and (called again) back out
       std::swap(s.p_, g->particles);
       std::swap(s.list_, g->list);
       std::swap(s.beta_, g->beta);
       std::swap(s.order_, no_order);
       std::swap(s.wall_candidates_, no_walls);
       if (g->coupling) std::swap(*s.coupling_, *g->coupling);
+    };
+    exchange();
+    try {
+      simulation(w, s);
+    } catch (...) {
+      exchange();
       throw;
     }
-    std::swap(s.p_, g->particles);
-    std::swap(s.list_, g->list);
-    std::swap(s.beta_, g->beta);
-    std::swap(s.order_, no_order);
-    std::swap(s.wall_candidates_, no_walls);
-    if (g->coupling) std::swap(*s.coupling_, *g->coupling);
+    exchange();
   }
 
   // After restoring a whole (one-rank layout) state: keep this rank's particles and their
