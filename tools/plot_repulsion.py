@@ -6,7 +6,8 @@
            the force-weighted mean h-bar/H of Eq. (61);
   Fig. 6b: h-bar and H of Eq. (55) over the Debye length against gamma-dot/gamma-dot*;
   Fig. 7:  (a) phi_j (regime-wise, Sec. VI.B.3) and phi_j* (Eq. 56 with H = h-bar) and
-           (b) lambda of Eq. (57) against gamma-dot/gamma-dot*, for the first rate sweep;
+           (b) lambda of Eq. (57) against gamma-dot/gamma-dot*, for the sweep with the longest
+           Debye length (Figs. 6a, 7; the paper's 0.05 a);
   Fig. 9:  phi_j* and lambda for every rate sweep (one per Debye length).
 
 Usage:
@@ -54,6 +55,8 @@ def sweeps(rep):
         if rows:
             a = rows[0]["a"]
             out.append((f"$\\kappa^{{-1}}$ = {rows[0]['debye_length'] / a:.3g} a, $\\phi$ = {rows[0]['phi']:.3g}", rows))
+    # the longest Debye length first: the paper's reference sweep (Figs. 5-7 use 0.05 a)
+    out.sort(key=lambda s: -s[1][0]["debye_length"])
     return out
 
 
