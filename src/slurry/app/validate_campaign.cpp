@@ -120,26 +120,30 @@ std::vector<ValidationResult> rate_sweep(const fs::path& out) {
   const nlohmann::json lo = rate_sweep_run(out / "x0.1", 0.1), mid = rate_sweep_run(out / "x1", 1.0),
                        hi = rate_sweep_run(out / "x10", 10.0);
   std::vector<ValidationResult> res;
-  const auto ratio = [](const nlohmann::json& j) { return contribution(j, "contact") / contribution(j, "repulsion"); };
+  // One contribution dominating another at one rate: their ratio below 1.
+  const auto dominance = [](const std::string& name, const std::string& metric, const nlohmann::json& j, const char* minor,
+                            const char* major) {
+    ValidationResult d;
+    d.name = name;
+    d.metric = metric;
+    d.value = contribution(j, minor) / contribution(j, major);
+    d.expected = 0;
+    d.tolerance = 1;
+    d.passed = std::isfinite(d.value) && d.value < d.tolerance;
+    d.detail = fmt::format("contact {:.4g}, repulsion {:.4g}, lubrication {:.4g}, fluid {:.4g}; eta_r {:.4g} +- {:.2g}",
+                           contribution(j, "contact"), contribution(j, "repulsion"), contribution(j, "lubrication"),
+                           contribution(j, "fluid"), num(j, "eta_r"), num(j, "eta_r_err"));
+    return d;
+  };
+  res.push_back(dominance("rate_sweep/repulsion_dominates_at_x0.1",
+                          "contact / repulsive contribution at gamma-dot/gamma-dot* = 0.1 (upper bound; paper: repulsion "
+                          "dominates)",
+                          lo, "contact", "repulsion"));
+  res.push_back(dominance("rate_sweep/contact_dominates_at_x10",
+                          "repulsive / contact contribution at gamma-dot/gamma-dot* = 10 (upper bound; paper: contact "
+                          "dominates)",
+                          hi, "repulsion", "contact"));
   ValidationResult r;
-  r.name = "rate_sweep/repulsion_dominates_at_x0.1";
-  r.metric = "contact / repulsive contribution at gamma-dot/gamma-dot* = 0.1 (upper bound; paper: repulsion dominates)";
-  r.value = ratio(lo);
-  r.expected = 0;
-  r.tolerance = 1;
-  r.passed = std::isfinite(r.value) && r.value < r.tolerance;
-  r.detail = fmt::format("contact {:.4g}, repulsion {:.4g}, lubrication {:.4g}, fluid {:.4g}; eta_r {:.4g} +- {:.2g}",
-                         contribution(lo, "contact"), contribution(lo, "repulsion"), contribution(lo, "lubrication"),
-                         contribution(lo, "fluid"), num(lo, "eta_r"), num(lo, "eta_r_err"));
-  res.push_back(r);
-  r.name = "rate_sweep/contact_dominates_at_x10";
-  r.metric = "repulsive / contact contribution at gamma-dot/gamma-dot* = 10 (upper bound; paper: contact dominates)";
-  r.value = 1 / ratio(hi);
-  r.passed = std::isfinite(r.value) && r.value < r.tolerance;
-  r.detail = fmt::format("contact {:.4g}, repulsion {:.4g}, lubrication {:.4g}, fluid {:.4g}; eta_r {:.4g} +- {:.2g}",
-                         contribution(hi, "contact"), contribution(hi, "repulsion"), contribution(hi, "lubrication"),
-                         contribution(hi, "fluid"), num(hi, "eta_r"), num(hi, "eta_r_err"));
-  res.push_back(r);
   r.name = "rate_sweep/thickening_x1_to_x10";
   r.metric = "(eta_r(x = 10) - eta_r(x = 1)) in combined standard errors (lower bound 2; paper: shear thickening)";
   r.value = (num(hi, "eta_r") - num(mid, "eta_r")) / std::hypot(num(hi, "eta_r_err"), num(mid, "eta_r_err"));
