@@ -186,6 +186,18 @@ TEST(Sweep, RunStateFromTheFolder) {
   other.run.name = c.run.name;
   EXPECT_EQ(run_state(d / "r", other, &diff), RunState::Changed);
   EXPECT_NE(diff.find("particles.friction"), std::string::npos) << diff;
+  // A longer run.strain, nothing else: the finished run continues from its checkpoint.
+  Case longer = c;
+  longer.run.strain = 2 * c.run.strain;
+  EXPECT_EQ(run_state(d / "r", longer), RunState::Extend);
+  Case shorter = c;
+  shorter.run.strain = 0.5 * c.run.strain;  // the checkpoint is beyond it: a different run
+  EXPECT_EQ(run_state(d / "r", shorter), RunState::Changed);
+  Case longer_other = other;
+  longer_other.run.strain = 2 * c.run.strain;  // a longer window of another case is still another case
+  EXPECT_EQ(run_state(d / "r", longer_other), RunState::Changed);
+  fs::remove(d / "r" / "checkpoint.h5");  // nothing to continue from
+  EXPECT_EQ(run_state(d / "r", longer), RunState::Changed);
 }
 
 TEST(Sweep, CsvColumns) {
@@ -359,4 +371,37 @@ TEST(Sweep, ResumesAPartialRunWithRestart) {
   EXPECT_NE(read(dir / "sweep.log").find("--restart"), std::string::npos) << read(dir / "sweep.log");
   EXPECT_TRUE(fs::exists(dir / "summary.json"));
   EXPECT_EQ(read(out / "runs" / "mu1" / "sweep.log").find("--restart"), std::string::npos);
+}
+
+// A finished sweep asked for a longer run.strain continues each run from its end checkpoint,
+// and the result is the uninterrupted longer run's (same thread count: bit-identical).
+TEST(Sweep, ExtendsFinishedRunsToALongerStrain) {
+  if (run_slurry("run --help").output.find("--restart") == std::string::npos)
+    GTEST_SKIP() << "this slurry run has no --restart";
+  const ScratchDir d("extend");
+  const fs::path out = d / "out";
+  // Samples every 0.005 strain: the short run's last sample (its end, 0.01) is a regular sample of
+  // the longer run too (a run's end is always sampled; ending elsewhere adds that one sample).
+  const std::string every = "every = 0.005\n";
+  const fs::path shorter = write(d / "short.toml", std::string(kTinyBase) + every + "[sweep]\n\"particles.friction\" = [1]\n");
+  std::string base = kTinyBase;
+  base.replace(base.find("strain = 0.01"), 13, "strain = 0.02");
+  const fs::path longer = write(d / "long.toml", base + every + "[sweep]\n\"particles.friction\" = [1]\n");
+  Outcome o = run_slurry("sweep " + shorter.string() + " --out " + out.string());
+  ASSERT_EQ(o.status, 0) << o.output;
+  o = run_slurry("sweep " + longer.string() + " --out " + out.string() + " --dry-run");
+  EXPECT_EQ(o.status, 0) << o.output;
+  EXPECT_EQ(count(o.output, " extend "), 1) << o.output;
+  o = run_slurry("sweep " + longer.string() + " --out " + out.string());
+  ASSERT_EQ(o.status, 0) << o.output;
+  EXPECT_NE(o.output.find("mu1: started (resuming)"), std::string::npos) << o.output;
+  // The same longer sweep from scratch in another folder.
+  const fs::path fresh = d / "fresh";
+  o = run_slurry("sweep " + longer.string() + " --out " + fresh.string());
+  ASSERT_EQ(o.status, 0) << o.output;
+  EXPECT_EQ(read(out / "runs" / "mu1" / "timeseries.csv"), read(fresh / "runs" / "mu1" / "timeseries.csv"));
+  const auto summary = [](const fs::path& p) { return nlohmann::json::parse(read(p / "runs" / "mu1" / "summary.json")); };
+  EXPECT_EQ(summary(out)["eta_r"], summary(fresh)["eta_r"]);
+  EXPECT_EQ(summary(out)["eta_r_err"], summary(fresh)["eta_r_err"]);
+  EXPECT_NEAR(summary(out)["strain"].get<double>(), 0.02, 1e-4);  // whole steps of dt
 }

@@ -135,15 +135,15 @@ void add_sweep_command(CLI::App& app) {
       for (const auto& r : runs) width = std::max(width, r.name.size());
       std::cout << fmt::format("sweep {}: {} runs, {} -> {}\n", o->file, runs.size(), shape, out.string());
       std::cout << fmt::format("  {:<{}}  {:<8} {}\n", "name", width, "status", "overrides");
-      int counts[4] = {0, 0, 0, 0};
+      int counts[5] = {0, 0, 0, 0, 0};
       for (std::size_t i = 0; i < runs.size(); ++i) {
         std::string ov;
         for (const auto& s : runs[i].overrides) ov += (ov.empty() ? "" : " ") + s;
         std::cout << fmt::format("  {:<{}}  {:<8} {}\n", runs[i].name, width, to_string(states[i]), ov);
         ++counts[static_cast<int>(states[i])];
       }
-      std::cout << fmt::format("{} new, {} partial, {} done; would run {} at a time with {} thread(s) each\n",
-                               counts[0], counts[1], counts[2], jobs, o->threads);
+      std::cout << fmt::format("{} new, {} partial, {} to extend, {} done; would run {} at a time with {} thread(s) each\n",
+                               counts[0], counts[1], counts[4], counts[2], jobs, o->threads);
       if (!changed.empty())
         throw InputError(out.string(), "an earlier sweep's folder",
                          changed + ": remove that run folder, or sweep into another --out");

@@ -325,6 +325,7 @@ const char* to_string(RunState s) {
     case RunState::Partial: return "partial";
     case RunState::Done: return "done";
     case RunState::Changed: return "changed";
+    case RunState::Extend: return "extend";
   }
   return "?";
 }
@@ -379,17 +380,23 @@ RunState run_state(const fs::path& run_dir, const Case& c, std::string* differen
   const bool checkpoint = find_checkpoint(run_dir).has_value();
   if (!summary && !checkpoint) return RunState::New;
   const fs::path file = run_dir / "case.toml";
-  std::string old;
+  Case folder_case;
   try {
     if (!fs::is_regular_file(file, ec)) throw InputError("case.toml", "missing", "");
-    old = comparable(load_case(file.string(), {}));
+    folder_case = load_case(file.string(), {});
   } catch (const InputError& e) {
     if (difference) *difference = fmt::format("its case.toml cannot be read ({})", e.what());
     return RunState::Changed;
   }
+  const std::string old = comparable(folder_case);
   const std::string now = comparable(c);
   if (old != now) {
     if (difference) *difference = first_difference(old, now);
+    // Only a longer run.strain: the same trajectory continued from the checkpoint (the averaging
+    // window, from run.average_from, grows; `slurry run --restart` accepts this one change).
+    Case longer = folder_case;
+    longer.run.strain = c.run.strain;
+    if (checkpoint && c.run.strain > folder_case.run.strain && comparable(longer) == now) return RunState::Extend;
     return RunState::Changed;
   }
   return summary ? RunState::Done : RunState::Partial;

@@ -50,11 +50,13 @@ std::vector<SweepRun> expand_sweep(const SweepSpec& spec, bool force = false);
 // A run's name from its labels: "<short><label>" joined by "_" (strings and booleans get a "-").
 std::string sweep_run_name(const std::vector<SweepAxis>& axes, const std::vector<std::size_t>& index);
 
-enum class RunState { New, Partial, Done, Changed };
+enum class RunState { New, Partial, Done, Changed, Extend };
 const char* to_string(RunState s);
 
 // The state of a run folder for case `c`: Done (summary.json and the same case.toml), Partial
-// (a checkpoint and the same case.toml), Changed (summary or checkpoint of a different case), New.
+// (a checkpoint and the same case.toml), Changed (summary or checkpoint of a different case), New,
+// Extend (a checkpoint of the same case run to a smaller run.strain: the sweep asks for a longer
+// window, and the run continues from its checkpoint as `slurry run --restart` allows).
 // "The same" ignores run.output, output.checkpoint_every, output.vtk and output.vtk_every, which
 // do not change a run's results.
 RunState run_state(const std::filesystem::path& run_dir, const Case& c, std::string* difference = nullptr);

@@ -185,7 +185,7 @@ SweepOutcome run_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs,
         continue;
       }
     }
-    rows[i].status = states[i] == RunState::Partial ? "partial" : "pending";
+    rows[i].status = states[i] == RunState::Partial ? "partial" : states[i] == RunState::Extend ? "extend" : "pending";
     queue.push_back(i);
   }
   fs::create_directories(o.out / "runs");
@@ -216,7 +216,8 @@ SweepOutcome run_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs,
     std::vector<std::string> argv = {o.exe.string(), "run", case_file.string(), "--out", dir.string(),
                                      "--threads", std::to_string(o.threads), "--quiet"};
     if (o.force) argv.push_back("--force");
-    const bool resume = states[i] == RunState::Partial && find_checkpoint(dir).has_value();
+    const bool resume =
+        (states[i] == RunState::Partial || states[i] == RunState::Extend) && find_checkpoint(dir).has_value();
     if (resume && o.restart == RestartStyle::Flag) argv.push_back("--restart");
     if (resume && o.restart == RestartStyle::Folder) argv.insert(argv.end(), {"--restart", dir.string()});
     const std::string cmd = command_line(argv);
