@@ -7,7 +7,13 @@
 // Variants: "walls" (the automatic layout: z-slabs), "walls-x" (x-bricks: the shear carries
 // particles across the rank borders and the periodic x-face, so particles migrate with their
 // contact histories), "lees-edwards" (z-slabs across the sliding periodic face; with the
-// prescribed shear flow, as the resolved fluid needs walls).
+// prescribed shear flow, as the resolved fluid needs walls), "walls-z12" (z-slabs on a grid of
+// 2 x 2 x 12 cells: several fluid layers per rank).
+//
+// With the resolved fluid the grid is cut into z-slabs (docs/mpi.md, stage 2): the test requires
+// that it was, that some particles' 29 points lie in cells of another rank's slab (a slab border
+// cuts their stencils), and compares the whole fluid velocity (every rank's assembled copy on
+// rank 0) with the one-rank run's.
 #include <fmt/format.h>
 #include <omp.h>
 
@@ -19,6 +25,8 @@
 
 #include "slurry/core/case.hpp"
 #include "slurry/core/comm.hpp"
+#include "slurry/coupling/void_fraction.hpp"
+#include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/neighbors/particle_halo.hpp"
 #include "slurry/sim/simulation.hpp"
 
@@ -34,6 +42,10 @@ Case test_case(const std::string& variant, int ranks) {
       "particles.volume_fraction=0.45", "particles.friction=1.0", "lubrication.enabled=true",
       "repulsion.enabled=true", "repulsion.rate_ratio=1.0", "fluid.model=\"resolved\""};
   if (variant == "walls-x") sets.push_back(fmt::format("domain.decomposition=[{}, 1, 1]", ranks));
+  if (variant == "walls-z12") {
+    sets.push_back("domain.cells=[2, 2, 12]");
+    sets.push_back(fmt::format("domain.decomposition=[1, 1, {}]", ranks));
+  }
   if (variant == "lees-edwards") {  // the resolved fluid needs walls: the prescribed shear here
     sets.push_back("domain.boundary=\"lees-edwards\"");
     sets.push_back("fluid.model=\"prescribed\"");
@@ -44,6 +56,10 @@ Case test_case(const std::string& variant, int ranks) {
 struct Outcome {
   std::map<long long, Vec3> position;  // by id
   double contacts = 0, shear_stress = 0;
+  std::vector<double> fluid_velocity;  // u, v, w on the whole grid's faces (halo included)
+  bool fluid_partitioned = false;
+  int fewest_layers = 0;               // the thinnest slab (z-layers)
+  long long cut_stencils = 0;          // owned particles with points in another slab's cells
 };
 
 // Runs the case; the positions end up on rank 0 of `comm`.
@@ -64,6 +80,30 @@ Outcome run(const Case& c, const Packing& pk, const Comm& comm, std::size_t* mig
   o.contacts = s.contacts_per_particle * static_cast<double>(sim.global_particles()) / 2;
   o.shear_stress = s.shear(kContact) + s.shear(kLubrication) + s.shear(kRepulsion);
   if (migrated) *migrated = sim.halo() ? static_cast<std::size_t>(comm.sum(static_cast<long long>(sim.halo()->migrated()))) : 0;
+  if (const FluidSolver* f = sim.fluid()) {
+    for (int d = 0; d < 3; ++d)
+      o.fluid_velocity.insert(o.fluid_velocity.end(), f->fields().velocity[d].begin(), f->fields().velocity[d].end());
+    const FluidGrid& slab = f->slab_grid();
+    o.fluid_partitioned = comm.sum(f->partitioned() ? 1LL : 0LL) == comm.size();
+    o.fewest_layers = static_cast<int>(-comm.max(-static_cast<double>(slab.nz())));
+    // The 29 points of each owned particle, located on the whole grid: how many particles give
+    // part of their volume to cells beyond their rank's slab (an exchange across the border).
+    const FluidGrid& whole = f->grid();
+    const std::size_t layer = static_cast<std::size_t>(whole.nx()) * static_cast<std::size_t>(whole.ny());
+    long long cut = 0;
+    std::vector<CellShare> shares;
+    for (std::size_t i = 0; i < p.owned(); ++i) {
+      shares.clear();
+      divided_shares(whole, p.position(i), p.radius[i], shares);
+      bool out = false;
+      for (const CellShare& sh : shares) {
+        const int k = static_cast<int>(sh.cell / layer);
+        if (k < slab.k_offset() || k >= slab.k_offset() + slab.nz()) out = true;
+      }
+      if (out) ++cut;
+    }
+    o.cut_stencils = comm.sum(cut);
+  }
   return o;
 }
 
@@ -116,6 +156,27 @@ int main(int argc, char** argv) {
       if (variant == "walls-x" && migrated == 0) {
         std::printf("no particle changed rank: the variant does not test migration\n");
         failed = 1;
+      }
+      if (c.fluid.model == "resolved") {
+        // The whole fluid velocity, relative to the top wall's speed.
+        const double U = c.top_wall_velocity();
+        double fluid_worst = 0;
+        for (std::size_t q = 0; q < r.fluid_velocity.size() && q < d.fluid_velocity.size(); ++q)
+          fluid_worst = std::max(fluid_worst, std::abs(d.fluid_velocity[q] - r.fluid_velocity[q]) / U);
+        std::printf("fluid: %s, thinnest slab %d layers, %lld particles with points in another rank's slab, "
+                    "largest fluid velocity difference %.3g of the wall speed\n",
+                    d.fluid_partitioned ? "partitioned in z-slabs" : "NOT partitioned", d.fewest_layers, d.cut_stencils,
+                    fluid_worst);
+        if (!d.fluid_partitioned || d.fluid_velocity.size() != r.fluid_velocity.size() || !(fluid_worst <= 1e-9))
+          failed = 1;
+        if (variant == "walls-z12" && d.fewest_layers < 4) {
+          std::printf("fewer than 4 fluid layers per rank: the variant does not test thick slabs\n");
+          failed = 1;
+        }
+        if (d.cut_stencils == 0) {
+          std::printf("no particle's points cross a slab border: the variant does not test the exchange\n");
+          failed = 1;
+        }
       }
       std::printf("%s\n", failed ? "FAILED" : "passed");
     }

@@ -265,6 +265,42 @@ TEST(FluidSampling, VelocityAtIsExactForLinearShearAndPeriodic) {
   }
 }
 
+// A z-slab of a distributed run (docs/mpi.md, stage 2): the whole grid's spacings and positions
+// bit for bit, its own layers, walls only where it ends at one; a whole grid owns both walls.
+TEST(FluidGridSlab, KeepsTheWholeGridsGeometryAndKnowsItsWalls) {
+  const FluidGrid whole({60e-6, 60e-6, 120e-6}, {2, 3, 12});
+  EXPECT_FALSE(whole.partitioned());
+  EXPECT_TRUE(whole.bottom_wall() && whole.top_wall());
+  EXPECT_EQ(whole.nz_whole(), 12);
+  const FluidGrid mid = FluidGrid::slab(whole, 4, 8, Comm::self(), 0, 2);
+  EXPECT_TRUE(mid.partitioned());
+  EXPECT_EQ(mid.nz(), 4);
+  EXPECT_EQ(mid.k_offset(), 4);
+  EXPECT_EQ(mid.nz_whole(), 12);
+  EXPECT_FALSE(mid.bottom_wall() || mid.top_wall());
+  EXPECT_EQ(mid.storage_size(), whole.stride(2) * 6);
+  EXPECT_EQ(mid.owned_cells(), 2u * 3u * 4u);
+  for (int d = 0; d < 3; ++d) EXPECT_EQ(mid.h(d), whole.h(d));
+  for (int k = -1; k <= 4; ++k) {
+    EXPECT_EQ(mid.cell_centre(2, k), whole.cell_centre(2, k + 4));
+    EXPECT_EQ(mid.face_position(2, k), whole.face_position(2, k + 4));
+  }
+  EXPECT_EQ(mid.cell_centre(0, 1), whole.cell_centre(0, 1));
+  const FluidGrid bottom = FluidGrid::slab(whole, 0, 4, Comm::self(), -1, 1);
+  EXPECT_TRUE(bottom.bottom_wall());
+  EXPECT_FALSE(bottom.top_wall());
+  EXPECT_THROW(FluidGrid::slab(whole, 5, 5, Comm::self(), -1, -1), InputError);
+  EXPECT_THROW(FluidGrid::slab(whole, 10, 13, Comm::self(), -1, -1), InputError);
+}
+
+// On a one-rank communicator the solver keeps the whole grid (the serial path, unchanged).
+TEST(FluidGridSlab, OneRankSolverIsWhole) {
+  const FluidSolver s(shear_params({2, 2, 6}, {60e-6, 60e-6, 120e-6}, 1e-3), nullptr, Comm::self());
+  EXPECT_FALSE(s.partitioned());
+  EXPECT_EQ(s.slab_grid().nz(), 6);
+  EXPECT_EQ(s.grid().storage_size(), s.slab_grid().storage_size());
+}
+
 TEST(FluidInput, BadParametersNameKeyValueAndAllowed) {
   FluidParams p;
   p.viscosity = -1;

@@ -9,6 +9,9 @@
 //  - solid velocity: linear extrapolation (ghost = 2 c(0) - c(1)), so that the mixture velocity
 //    of Eq. (38) has the wall value eps U_wall + phi u_p(wall) to second order; a solid phase
 //    moving with a linear profile then gives an exactly linear mixture velocity.
+// On a slab of a distributed run (fluid_grid.hpp) each function also fills the z halo facing a
+// neighbouring slab (FluidGrid::exchange_z), so it is collective over the slabs; the wall
+// conditions apply only on the slabs that hold the walls.
 #include <array>
 #include <vector>
 

@@ -12,7 +12,7 @@ void convective_term(const FluidGrid& g, int d, double rho, const FaceVector& m,
   }
   const std::size_t sd = s[d];
   const std::vector<double>& ud = u[d];
-  g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+  g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
     double c = 0.0;
     for (int e = 0; e < 3; ++e) {
       const std::size_t se = s[e];

@@ -1,5 +1,7 @@
 // Reading the fluid state: point interpolation for the particles (coupling), cell-centred
-// velocities and the x-y averaged z-profile. Part of FluidSolver (fluid_solver.hpp).
+// velocities and the x-y averaged z-profile. Part of FluidSolver (fluid_solver.hpp). They read
+// the whole grid (grid(), fields()): on a slab of a distributed run, the copy assembled after
+// each step, so a particle's points may lie anywhere and nothing here communicates.
 #include <algorithm>
 #include <cmath>
 
@@ -8,7 +10,8 @@
 namespace slurry {
 
 Vec3 FluidSolver::velocity_at(const Vec3& x) const {
-  const FluidGrid& g = grid_;
+  const FluidGrid& g = grid();
+  const FluidFields& fields = this->fields();
   double pos[3] = {x.x, x.y, x.z};
   for (int e = 0; e < 2; ++e)  // periodic (a coordinate well inside [0, L) has floor(x / L) = 0)
     if (!(pos[e] >= 0.0 && pos[e] < (1.0 - 1e-10) * g.length(e))) pos[e] -= g.length(e) * std::floor(pos[e] / g.length(e));
@@ -41,7 +44,7 @@ Vec3 FluidSolver::velocity_at(const Vec3& x) const {
     const double wx[2] = {1.0 - weight[lx][0], weight[lx][0]};
     const double wy[2] = {1.0 - weight[ly][1], weight[ly][1]};
     const double wz[2] = {1.0 - weight[lz][2], weight[lz][2]};
-    const double* u = f_.velocity[d].data() + base;
+    const double* u = fields.velocity[d].data() + base;
     const std::size_t off[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
     double s = 0.0;
     for (int c = 0; c < 8; ++c) {
@@ -55,16 +58,18 @@ Vec3 FluidSolver::velocity_at(const Vec3& x) const {
 }
 
 Vec3 FluidSolver::cell_velocity(int i, int j, int k) const {
-  const std::size_t P = grid_.index(i, j, k);
+  const FluidGrid& g = grid();
+  const FluidFields& fields = this->fields();
+  const std::size_t P = g.index(i, j, k);
   double out[3];
-  for (int d = 0; d < 3; ++d) out[d] = 0.5 * (f_.velocity[d][P] + f_.velocity[d][P + grid_.stride(d)]);
+  for (int d = 0; d < 3; ++d) out[d] = 0.5 * (fields.velocity[d][P] + fields.velocity[d][P + g.stride(d)]);
   return {out[0], out[1], out[2]};
 }
 
 FluidZProfile FluidSolver::z_profile() const {
-  const FluidGrid& g = grid_;
+  const FluidGrid& g = grid();
   FluidZProfile prof;
-  const double n_columns = global_sum(static_cast<double>(g.nx()) * g.ny());
+  const double n_columns = static_cast<double>(g.nx()) * g.ny();
   for (int k = 0; k < g.nz(); ++k) {
     double ux = 0, uy = 0, eps = 0;
     for (int j = 0; j < g.ny(); ++j)
@@ -72,12 +77,12 @@ FluidZProfile FluidSolver::z_profile() const {
         const Vec3 u = cell_velocity(i, j, k);
         ux += u.x;
         uy += u.y;
-        eps += f_.void_fraction[g.index(i, j, k)];
+        eps += fields().void_fraction[g.index(i, j, k)];
       }
     prof.z.push_back(g.cell_centre(2, k));
-    prof.u_x.push_back(global_sum(ux) / n_columns);
-    prof.u_y.push_back(global_sum(uy) / n_columns);
-    prof.void_fraction.push_back(global_sum(eps) / n_columns);
+    prof.u_x.push_back(ux / n_columns);
+    prof.u_y.push_back(uy / n_columns);
+    prof.void_fraction.push_back(eps / n_columns);
   }
   return prof;
 }

@@ -30,8 +30,22 @@ void make_vector(FaceVector& v, std::size_t n) {
 
 }  // namespace
 
-FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver)
-    : params_((validate(params), params)), grid_(params.box_size, params.cells),
+namespace {
+
+// Rank r of `comm` gets the layers [r nz / N, (r + 1) nz / N) (at least one each); the whole grid
+// when there is one rank or fewer layers than ranks.
+FluidGrid rank_slab(const FluidGrid& whole, const Comm& comm) {
+  const int ranks = comm.size(), r = comm.rank(), nz = whole.nz();
+  if (ranks < 2 || nz < ranks) return whole;
+  const auto layer = [&](int q) { return static_cast<int>(static_cast<long long>(q) * nz / ranks); };
+  return FluidGrid::slab(whole, layer(r), layer(r + 1), comm, r > 0 ? r - 1 : -1, r + 1 < ranks ? r + 1 : -1);
+}
+
+}  // namespace
+
+FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver, const Comm& comm)
+    : params_((validate(params), params)), whole_grid_(params.box_size, params.cells),
+      grid_(rank_slab(whole_grid_, comm)),
       pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<JacobiPcgPressureSolver>()) {
   const std::size_t n = grid_.storage_size();
   f_.void_fraction.assign(n, 1.0);
@@ -52,33 +66,148 @@ FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolv
   for (int d = 0; d < 3; ++d) fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, params_.top_wall_velocity[d]);
   update_phase_coefficients(1.0);
   update_mixture_velocity();
+  if (partitioned()) {  // the same uniform initial state on the whole grid
+    const std::size_t nw = whole_grid_.storage_size();
+    whole_.void_fraction.assign(nw, 1.0);
+    whole_.void_fraction_old.assign(nw, 1.0);
+    whole_.pressure.assign(nw, 0.0);
+    whole_.drag_coefficient.assign(nw, 0.0);
+    make_vector(whole_.solid_velocity, nw);
+    make_vector(whole_.body_force, nw);
+    make_vector(whole_.velocity, nw);
+    assemble();
+  }
+}
+
+void FluidSolver::assemble() {
+  if (!partitioned()) return;
+  const FluidGrid& g = grid_;
+  const FluidGrid& w = whole_grid_;
+  // Every rank puts its owned planes (x/y halo included) into a zeroed whole-size buffer; one
+  // sum over the ranks then gives every rank every plane (x + 0 is exact).
+  const std::size_t plane = g.stride(2), mine = plane * static_cast<std::size_t>(g.nz());
+  const std::size_t at = plane * static_cast<std::size_t>(g.k_offset()), whole = plane * static_cast<std::size_t>(w.nz());
+  std::vector<double> buf(4 * whole, 0.0);
+  const std::vector<double>* src[4] = {&f_.velocity[0], &f_.velocity[1], &f_.velocity[2], &f_.pressure};
+  std::vector<double>* dst[4] = {&whole_.velocity[0], &whole_.velocity[1], &whole_.velocity[2], &whole_.pressure};
+  for (int q = 0; q < 4; ++q)
+    std::copy_n(src[q]->begin() + static_cast<std::ptrdiff_t>(g.index(-1, -1, 0)), mine,
+                buf.begin() + static_cast<std::ptrdiff_t>(q * whole + at));
+  g.comm()->sum(buf);
+  for (int q = 0; q < 4; ++q)
+    std::copy_n(buf.begin() + static_cast<std::ptrdiff_t>(q * whole), whole,
+                dst[q]->begin() + static_cast<std::ptrdiff_t>(w.index(-1, -1, 0)));
+  for (int d = 0; d < 3; ++d) fill_velocity_halo(w, d, whole_.velocity[d], 0.0, params_.top_wall_velocity[d]);
+  fill_cell_halo(w, whole_.pressure);
+}
+
+std::vector<std::vector<double>*> FluidSolver::storage_arrays() {
+  std::vector<std::vector<double>*> v = {&f_.void_fraction, &f_.void_fraction_old, &f_.pressure, &f_.drag_coefficient,
+                                         &eta_extra_, &mu_eff_, &divergence_, &dp_, &work_.r, &work_.z, &work_.p, &work_.q};
+  for (FaceVector* fv : {&f_.solid_velocity, &f_.body_force, &f_.velocity, &eps_face_, &eps_face_old_, &drag_face_,
+                         &solid_face_, &force_face_, &a_, &mixture_, &mass_flux_, &predicted_, &rhs_, &explicit_,
+                         &scratch_, &inv_diag_, &coeff_})
+    for (auto& c : *fv) v.push_back(&c);
+  return v;
+}
+
+std::unique_ptr<FluidSolver> FluidSolver::gather_whole() const {
+  if (!partitioned()) return nullptr;
+  const FluidGrid& g = grid_;
+  const Comm& comm = *g.comm();
+  auto whole = comm.root() ? std::make_unique<FluidSolver>(params_) : nullptr;
+  std::vector<std::vector<double>*> mine = const_cast<FluidSolver*>(this)->storage_arrays(), into;
+  if (whole) into = whole->storage_arrays();
+  // The slabs' planes in rank order are the whole array's planes: the bottom slab adds its
+  // ghost plane below, the top slab its plane above.
+  const std::size_t plane = g.stride(2);
+  const int k_first = g.bottom_wall() ? -1 : 0, k_last = g.top_wall() ? g.nz() : g.nz() - 1;
+  const std::size_t from = g.index(-1, -1, k_first), count = plane * static_cast<std::size_t>(k_last - k_first + 1);
+  for (std::size_t q = 0; q < mine.size(); ++q) {
+    if (mine[q]->size() != g.storage_size()) throw RuntimeFailure("fluid solver: a work array out of shape, cannot gather");
+    std::vector<double> all = comm.gather(std::span<const double>(mine[q]->data() + from, count), 0);
+    if (whole) {
+      if (all.size() != whole_grid_.storage_size()) throw RuntimeFailure("fluid solver: the slabs do not make the grid");
+      *into[q] = std::move(all);
+    }
+  }
+  if (whole) {
+    whole->phase_set_ = phase_set_;
+    whole->time_ = time_;
+    whole->steps_ = steps_;
+    whole->stats_ = stats_;
+  }
+  return whole;
+}
+
+void FluidSolver::adopt_whole(const FluidSolver& w) {
+  const std::size_t nw = whole_grid_.storage_size();
+  FluidSolver& src = const_cast<FluidSolver&>(w);
+  const std::vector<std::vector<double>*> from = src.storage_arrays(), to = storage_arrays();
+  for (std::size_t q = 0; q < from.size(); ++q)
+    if (from[q]->size() != nw)
+      throw InputError("--restart", "the checkpoint",
+                       fmt::format("does not fit this case: a fluid array has {} entries, expected {}", from[q]->size(), nw));
+  if (partitioned()) {
+    const FluidGrid& g = grid_;
+    const std::size_t plane = g.stride(2), count = plane * static_cast<std::size_t>(g.nz() + 2);
+    const std::size_t at = whole_grid_.index(-1, -1, g.k_offset() - 1);  // the planes k0 - 1 .. k0 + nz
+    for (std::size_t q = 0; q < from.size(); ++q) {
+      to[q]->assign(from[q]->begin() + static_cast<std::ptrdiff_t>(at),
+                    from[q]->begin() + static_cast<std::ptrdiff_t>(at + count));
+    }
+    whole_ = w.f_;
+  } else {
+    for (std::size_t q = 0; q < from.size(); ++q) *to[q] = *from[q];
+  }
+  phase_set_ = w.phase_set_;
+  time_ = w.time_;
+  steps_ = w.steps_;
+  stats_ = w.stats_;
 }
 
 void FluidSolver::set_phase_fields(std::span<const double> eps, std::span<const double> drag,
                                    std::span<const Vec3> solid) {
-  const std::size_t n = grid_.owned_cells();
+  const std::size_t n = whole_grid_.owned_cells();
   if (eps.size() != n || drag.size() != n || solid.size() != n)
     throw InputError("fluid phase fields", fmt::format("{}, {}, {} values", eps.size(), drag.size(), solid.size()),
                      fmt::format("one value per fluid cell ({})", n));
   for (std::size_t c = 0; c < n; ++c) {
     if (!(eps[c] > 0.0 && eps[c] <= 1.0))
-      throw InputError(cell_key("void_fraction", grid_, c), fmt::format("{:g}", eps[c]), "in (0, 1]");
+      throw InputError(cell_key("void_fraction", whole_grid_, c), fmt::format("{:g}", eps[c]), "in (0, 1]");
     if (!(std::isfinite(drag[c]) && drag[c] >= 0.0))
-      throw InputError(cell_key("drag_coefficient", grid_, c), fmt::format("{:g}", drag[c]),
+      throw InputError(cell_key("drag_coefficient", whole_grid_, c), fmt::format("{:g}", drag[c]),
                        "finite and >= 0 (kg m^-3 s^-1)");
     if (!finite3(solid[c]))
-      throw InputError(cell_key("solid_velocity", grid_, c), "non-finite", "finite (m/s)");
+      throw InputError(cell_key("solid_velocity", whole_grid_, c), "non-finite", "finite (m/s)");
   }
+  // The packed input is the whole grid's; a slab takes its layers (k0 + k).
+  const int k0 = grid_.k_offset();
   grid_.for_each(0, grid_.nz(), [&](int i, int j, int k, std::size_t P) {
-    const std::size_t c = grid_.packed_index(i, j, k);
+    const std::size_t c = whole_grid_.packed_index(i, j, k0 + k);
     f_.void_fraction[P] = eps[c];
     f_.drag_coefficient[P] = drag[c];
     f_.solid_velocity[0][P] = solid[c].x;
     f_.solid_velocity[1][P] = solid[c].y;
     f_.solid_velocity[2][P] = solid[c].z;
   });
+  if (partitioned()) {  // the whole copy, with the halos step() gives its own fields
+    const FluidGrid& w = whole_grid_;
+    w.for_each(0, w.nz(), [&](int i, int j, int k, std::size_t P) {
+      const std::size_t c = w.packed_index(i, j, k);
+      whole_.void_fraction[P] = eps[c];
+      whole_.drag_coefficient[P] = drag[c];
+      whole_.solid_velocity[0][P] = solid[c].x;
+      whole_.solid_velocity[1][P] = solid[c].y;
+      whole_.solid_velocity[2][P] = solid[c].z;
+    });
+    fill_cell_halo(w, whole_.void_fraction);
+    fill_cell_halo(w, whole_.drag_coefficient);
+    for (int d = 0; d < 3; ++d) fill_cell_halo_linear(w, whole_.solid_velocity[d]);
+  }
   if (!phase_set_) {
     f_.void_fraction_old = f_.void_fraction;
+    if (partitioned()) whole_.void_fraction_old = whole_.void_fraction;
     phase_set_ = true;
   }
 }
@@ -91,18 +220,29 @@ void FluidSolver::set_uniform_phase(double eps, double drag, Vec3 solid) {
 }
 
 void FluidSolver::set_body_force(std::span<const Vec3> force) {
-  const std::size_t n = grid_.owned_cells();
+  const std::size_t n = whole_grid_.owned_cells();
   if (force.size() != n)
     throw InputError("fluid body force", fmt::format("{} values", force.size()),
                      fmt::format("one value per fluid cell ({})", n));
   for (std::size_t c = 0; c < n; ++c)
-    if (!finite3(force[c])) throw InputError(cell_key("body_force", grid_, c), "non-finite", "finite (N/m^3)");
+    if (!finite3(force[c])) throw InputError(cell_key("body_force", whole_grid_, c), "non-finite", "finite (N/m^3)");
+  const int k0 = grid_.k_offset();
   grid_.for_each(0, grid_.nz(), [&](int i, int j, int k, std::size_t P) {
-    const std::size_t c = grid_.packed_index(i, j, k);
+    const std::size_t c = whole_grid_.packed_index(i, j, k0 + k);
     f_.body_force[0][P] = force[c].x;
     f_.body_force[1][P] = force[c].y;
     f_.body_force[2][P] = force[c].z;
   });
+  if (partitioned()) {
+    const FluidGrid& w = whole_grid_;
+    w.for_each(0, w.nz(), [&](int i, int j, int k, std::size_t P) {
+      const std::size_t c = w.packed_index(i, j, k);
+      whole_.body_force[0][P] = force[c].x;
+      whole_.body_force[1][P] = force[c].y;
+      whole_.body_force[2][P] = force[c].z;
+    });
+    for (int d = 0; d < 3; ++d) fill_cell_halo(w, whole_.body_force[d]);
+  }
 }
 
 void FluidSolver::set_top_wall_velocity(Vec3 velocity) {
@@ -111,6 +251,8 @@ void FluidSolver::set_top_wall_velocity(Vec3 velocity) {
   validate(p);
   params_ = p;
   for (int d = 0; d < 2; ++d) fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, velocity[d]);
+  if (partitioned())
+    for (int d = 0; d < 2; ++d) fill_velocity_halo(whole_grid_, d, whole_.velocity[d], 0.0, velocity[d]);
   update_mixture_velocity();
 }
 
@@ -126,11 +268,12 @@ void FluidSolver::initialise_simple_shear() {
   grid_.for_each(0, grid_.nz(), [&](int, int, int, std::size_t P) { f_.velocity[2][P] = 0.0; });
   fill_velocity_halo(grid_, 2, f_.velocity[2], 0.0, 0.0);
   update_mixture_velocity();
+  assemble();
 }
 
 void FluidSolver::set_velocity_field(const std::function<Vec3(const Vec3&)>& velocity) {
   for (int d = 0; d < 3; ++d) {
-    grid_.for_each(velocity_k_begin(d), velocity_k_end(grid_, d), [&](int i, int j, int k, std::size_t P) {
+    grid_.for_each(velocity_k_begin(grid_, d), velocity_k_end(grid_, d), [&](int i, int j, int k, std::size_t P) {
       double x[3] = {grid_.cell_centre(0, i), grid_.cell_centre(1, j), grid_.cell_centre(2, k)};
       x[d] = grid_.face_position(d, d == 0 ? i : (d == 1 ? j : k));
       const Vec3 u = velocity({x[0], x[1], x[2]});
@@ -140,6 +283,7 @@ void FluidSolver::set_velocity_field(const std::function<Vec3(const Vec3&)>& vel
     fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, params_.top_wall_velocity[d]);
   }
   update_mixture_velocity();
+  assemble();
 }
 
 // Cell and face coefficients at the new time level t^{n+1}.
@@ -174,12 +318,12 @@ void FluidSolver::update_phase_coefficients(double dt) {
     const std::vector<double>& bf = drag_face_[d];
     // a = rho/dt + n beta / eps: time derivative and point-implicit drag of the momentum
     // equation divided by eps; the projection's face coefficient is eps / a.
-    g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+    g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
       a[P] = rho / dt + bf[P] / ef[P];
       c[P] = ef[P] / a[P];
     });
-    g.fill_periodic(a);
-    g.fill_periodic(c);  // z-wall faces keep c = 0: no flux through the walls
+    g.fill_halo(a);
+    g.fill_halo(c);  // z-wall faces keep c = 0: no flux through the walls
   }
 }
 
@@ -193,12 +337,12 @@ void FluidSolver::update_mixture_velocity() {
     std::vector<double>& v = mixture_[d];
     for (std::size_t P = 0; P < n; ++P) v[P] = ef[P] * u[P] + (1.0 - ef[P]) * up[P];
   }
-  // Neither phase crosses the walls.
+  // Neither phase crosses the walls (on a slab: only where it holds them).
   const int nz = grid_.nz();
   for (int j = -1; j <= grid_.ny(); ++j)
     for (int i = -1; i <= grid_.nx(); ++i) {
-      mixture_[2][grid_.index(i, j, 0)] = 0.0;
-      mixture_[2][grid_.index(i, j, nz)] = 0.0;
+      if (grid_.bottom_wall()) mixture_[2][grid_.index(i, j, 0)] = 0.0;
+      if (grid_.top_wall()) mixture_[2][grid_.index(i, j, nz)] = 0.0;
     }
 }
 
@@ -237,7 +381,7 @@ void FluidSolver::step(double dt) {
     const std::vector<double>& ex = explicit_[d];
     const std::vector<double>& im = scratch_[d];
     const double gd = params_.gravity[d];
-    g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+    g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
       const double conv_term = conv ? rhs[P] : 0.0;
       const double ie = 1.0 / ef[P];
       rhs[P] = rho * eo[P] * ie * u[P] / dt - conv_term * ie - (p[P] - p[P - sd]) / hd + (ex[P] - im[P]) +
@@ -247,7 +391,7 @@ void FluidSolver::step(double dt) {
     add_wall_velocity_terms(g, d, mu_eff_, 0.0, top[d], rhs);
   }
   for (int d = 0; d < 3; ++d) {
-    const int kb = velocity_k_begin(d), ke = velocity_k_end(g, d);
+    const int kb = velocity_k_begin(g, d), ke = velocity_k_end(g, d);
     momentum_inverse_diagonal(g, d, mu_eff_, a_[d], inv_diag_[d]);
     const std::vector<double>& rhs = rhs_[d];
     const std::vector<double>& a = a_[d];
@@ -273,7 +417,7 @@ void FluidSolver::step(double dt) {
     const std::vector<double>& us = predicted_[d];
     const std::vector<double>& ef = eps_face_[d];
     const double hd = g.h(d);
-    flux_scale = std::max(flux_scale, g.max(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+    flux_scale = std::max(flux_scale, g.max(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
                             return std::abs(ef[P] * us[P]) / hd;
                           }));
   }
@@ -304,7 +448,7 @@ void FluidSolver::step(double dt) {
     std::vector<double>& u = f_.velocity[d];
     const std::vector<double>& us = predicted_[d];
     const std::vector<double>& a = a_[d];
-    g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+    g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
       u[P] = us[P] - (dp_[P] - dp_[P - sd]) / (hd * a[P]);
     });
     fill_velocity_halo(g, d, u, 0.0, top[d]);
@@ -329,6 +473,10 @@ void FluidSolver::step(double dt) {
     throw RuntimeFailure(fmt::format("fluid state is not finite after step {} (t = {:g} s)", steps_ + 1, time_ + dt));
   update_mixture_velocity();
   f_.void_fraction_old = f_.void_fraction;
+  if (partitioned()) {
+    whole_.void_fraction_old = whole_.void_fraction;
+    assemble();
+  }
   time_ += dt;
   ++steps_;
 }

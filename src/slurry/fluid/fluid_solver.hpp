@@ -10,12 +10,23 @@
 // One step (fluid_solver.cpp): implicit viscous/drag predictor per component with the old
 // pressure, then a projection with the face coefficient eps / (rho/dt + n beta/eps) that makes
 // the new velocity satisfy the discrete Eq. (1) to the pressure solver's tolerance.
+//
+// Distributed runs (docs/mpi.md, stage 2): given a communicator of several ranks, the solver
+// cuts the grid into z-slabs, one per rank in rank order (rank r: layers [r nz/N, (r+1) nz/N)),
+// and step() works on its own slab only: every stencil after a halo exchange with the slabs
+// above and below (boundary_conditions.hpp), the two linear solves' dot products and norms
+// reduced over the ranks. The readers (grid(), fields(), velocity_at, cell_velocity, z_profile)
+// see the whole grid: after each step the slabs' velocity and pressure are assembled on every
+// rank (the phase fields come whole from the coupling already), so that the coupling, the
+// outputs and the particles' points read any cell. With more ranks than z-layers the grid stays
+// whole and every rank solves it (stage 1).
 #include <array>
 #include <functional>
 #include <memory>
 #include <span>
 #include <vector>
 
+#include "slurry/core/comm.hpp"
 #include "slurry/core/vec3.hpp"
 #include "slurry/fluid/conjugate_gradient.hpp"
 #include "slurry/fluid/fluid_fields.hpp"
@@ -40,11 +51,24 @@ struct FluidZProfile {
 class FluidSolver {
  public:
   // Validates the parameters (InputError). The pressure solver defaults to Jacobi-PCG.
-  explicit FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver = nullptr);
+  // On a communicator of several ranks (collective over them) the grid is cut into z-slabs.
+  explicit FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver = nullptr,
+                       const Comm& comm = Comm::self());
 
-  const FluidGrid& grid() const { return grid_; }
+  // The whole grid and fields (on a slab: the copy assembled after the last step).
+  const FluidGrid& grid() const { return whole_grid_; }
   const FluidParams& params() const { return params_; }
-  const FluidFields& fields() const { return f_; }
+  const FluidFields& fields() const { return grid_.partitioned() ? whole_ : f_; }
+  // This rank's part: a slab of grid() when partitioned, else grid() itself.
+  bool partitioned() const { return grid_.partitioned(); }
+  const FluidGrid& slab_grid() const { return grid_; }
+
+  // A distributed checkpoint in the one-rank layout. gather_whole (collective) returns on rank 0
+  // an unpartitioned solver holding the whole state, every array as one rank would hold it
+  // (null on the other ranks); adopt_whole takes this rank's slab of such a state (no
+  // communication). Throws InputError if the arrays do not fit the grid.
+  std::unique_ptr<FluidSolver> gather_whole() const;
+  void adopt_whole(const FluidSolver& whole);
 
   // Phase fields at the new time level, one value per owned cell in packed order
   // (FluidGrid::packed_index: i fastest, then j, then k): fluid volume fraction eps in (0, 1],
@@ -89,10 +113,14 @@ class FluidSolver {
  private:
   void update_phase_coefficients(double dt);
   void update_mixture_velocity();
+  void assemble();  // a slab: the whole velocity and pressure into whole_ on every rank
+  std::vector<std::vector<double>*> storage_arrays();  // every grid-sized array, in one order
 
   FluidParams params_;
-  FluidGrid grid_;
-  FluidFields f_;
+  FluidGrid whole_grid_;
+  FluidGrid grid_;   // this rank's slab, or the whole grid
+  FluidFields f_;    // on grid_
+  FluidFields whole_;  // on whole_grid_, only when partitioned
   std::unique_ptr<PressureSolver> pressure_solver_;
   bool phase_set_ = false;
   double time_ = 0;

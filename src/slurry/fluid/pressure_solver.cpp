@@ -23,7 +23,7 @@ void apply_negative_poisson(const FluidGrid& g, const std::array<std::vector<dou
 
 double remove_mean(const FluidGrid& g, std::vector<double>& f) {
   const double mean = g.sum(0, g.nz(), [&](int, int, int, std::size_t c) { return f[c]; }) /
-                      static_cast<double>(global_sum(static_cast<double>(g.owned_cells())));
+                      g.global_sum(static_cast<double>(g.owned_cells()));
   g.for_each(0, g.nz(), [&](int, int, int, std::size_t c) { f[c] -= mean; });
   return mean;
 }

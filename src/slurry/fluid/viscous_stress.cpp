@@ -35,7 +35,7 @@ void implicit_viscous_term(const FluidGrid& g, int d, const std::vector<double>&
                            const std::vector<double>& u, std::vector<double>& out) {
   const Strides st(g);
   const std::size_t sd = st.s[d];
-  g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+  g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
     double L = 0.0;
     for (int e = 0; e < 3; ++e) {
       const std::size_t se = st.s[e];
@@ -54,7 +54,7 @@ void stress_divergence(const FluidGrid& g, int d, double eta_e, const std::vecto
   const double hd = st.h[d];
   const std::vector<double>& ud = u[d];
   const std::vector<double>& vd = v[d];
-  g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
+  g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
     // Normal stress tau_dd at the cells P (above the face) and P - e_d (below).
     auto tau_dd = [&](std::size_t Q) {
       return 2.0 * (eta_e * (vd[Q + sd] - vd[Q]) + ex[Q] * (ud[Q + sd] - ud[Q])) / hd;
@@ -82,7 +82,7 @@ void apply_momentum_operator(const FluidGrid& g, int d, const std::vector<double
                              const std::vector<double>& a, std::vector<double>& p, std::vector<double>& q) {
   fill_velocity_halo(g, d, p, 0.0, 0.0);
   implicit_viscous_term(g, d, mu, p, q);
-  g.for_each(velocity_k_begin(d), velocity_k_end(g, d),
+  g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d),
              [&](int, int, int, std::size_t P) { q[P] = a[P] * p[P] - q[P]; });
 }
 
@@ -91,7 +91,7 @@ void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<doub
   const Strides st(g);
   const std::size_t sd = st.s[d];
   const int nz = g.nz();
-  g.for_each(velocity_k_begin(d), velocity_k_end(g, d), [&](int, int, int k, std::size_t P) {
+  g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int k, std::size_t P) {
     double diag = a[P];
     for (int e = 0; e < 3; ++e) {
       const std::size_t se = st.s[e];
@@ -99,8 +99,8 @@ void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<doub
       face_viscosities(mu, P, d, e, sd, se, mp, mm);
       // Mirrored ghost of a tangential component: the wall-side coefficient counts twice.
       if (e == 2 && d < 2) {
-        if (k == 0) mm *= 2.0;
-        if (k == nz - 1) mp *= 2.0;
+        if (k == 0 && g.bottom_wall()) mm *= 2.0;
+        if (k == nz - 1 && g.top_wall()) mp *= 2.0;
       }
       diag += st.ih2[e] * (mp + mm);
     }
@@ -114,12 +114,14 @@ void add_wall_velocity_terms(const FluidGrid& g, int d, const std::vector<double
   const Strides st(g);
   const std::size_t sd = st.s[d], sz = st.s[2];
   const int nz = g.nz();
-  g.for_each(0, 1, [&](int, int, int, std::size_t P) {
-    rhs[P] += 2.0 * edge_average(mu, P - sz, sd, sz) * bottom * st.ih2[2];
-  });
-  g.for_each(nz - 1, nz, [&](int, int, int, std::size_t P) {
-    rhs[P] += 2.0 * edge_average(mu, P, sd, sz) * top * st.ih2[2];
-  });
+  if (g.bottom_wall())
+    g.for_each(0, 1, [&](int, int, int, std::size_t P) {
+      rhs[P] += 2.0 * edge_average(mu, P - sz, sd, sz) * bottom * st.ih2[2];
+    });
+  if (g.top_wall())
+    g.for_each(nz - 1, nz, [&](int, int, int, std::size_t P) {
+      rhs[P] += 2.0 * edge_average(mu, P, sd, sz) * top * st.ih2[2];
+    });
 }
 
 double wall_shear_stress(const FluidGrid& g, int d, bool top, double eta_e, const std::vector<double>& ex,
@@ -127,14 +129,16 @@ double wall_shear_stress(const FluidGrid& g, int d, bool top, double eta_e, cons
   const Strides st(g);
   const std::size_t sd = st.s[d], sz = st.s[2];
   const int k = top ? g.nz() - 1 : 0;
+  // Only the slab holding the wall sums its layer; every slab takes part in the reduction.
+  const int k_end = (top ? g.top_wall() : g.bottom_wall()) ? k + 1 : k;
   const double hz = st.h[2], hd = st.h[d];
-  const double total = g.sum(k, k + 1, [&](int, int, int, std::size_t P0) {
+  const double total = g.sum(k, k_end, [&](int, int, int, std::size_t P0) {
     const std::size_t P = top ? P0 : P0 - sz;  // the face below the wall edge
     const double gv = (v[d][P + sz] - v[d][P]) / hz + (v[2][P + sz] - v[2][P + sz - sd]) / hd;
     const double gu = (u[d][P + sz] - u[d][P]) / hz + (u[2][P + sz] - u[2][P + sz - sd]) / hd;
     return eta_e * gv + edge_average(ex, P, sd, sz) * gu;
   });
-  return total / global_sum(static_cast<double>(g.nx() * g.ny()));
+  return total / static_cast<double>(g.nx() * g.ny());  // x and y are never cut
 }
 
 }  // namespace slurry

@@ -26,8 +26,10 @@
 
 namespace slurry {
 
-// First owned-unknown z-layer and one past the last for velocity component d.
-inline int velocity_k_begin(int d) { return d == 2 ? 1 : 0; }
+// First owned-unknown z-layer and one past the last for velocity component d. The z-face k = 0
+// is the bottom wall only on the slab holding it; above another slab it is the border face,
+// owned (the face k = nz is the next slab's k = 0, or the top wall).
+inline int velocity_k_begin(const FluidGrid& g, int d) { return d == 2 && g.bottom_wall() ? 1 : 0; }
 inline int velocity_k_end(const FluidGrid& g, int) { return g.nz(); }
 
 // mu on the +e edge of the d-face P (average of the four cells around the edge).

@@ -22,6 +22,7 @@ struct GatheredSimulation {
   NeighborList list;
   std::vector<double> beta;
   std::optional<FluidParticleCoupling> coupling;  // the rows of every particle, in `particles`' order
+  std::unique_ptr<FluidSolver> fluid;  // the whole fluid state, when the ranks hold slabs of it
 };
 
 void GatheredSimulationDeleter::operator()(GatheredSimulation* g) const { delete g; }
@@ -186,7 +187,17 @@ struct CheckpointAccess {
     ar.array("wall_candidates", s.wall_candidates_);
     ar.array("beta", s.beta_);
     if (s.resolved_) {
-      ar.group("fluid", [&] { fluid(ar, *s.fluid_); });
+      if constexpr (!Ar::writing) {
+        if (s.fluid_->partitioned()) {  // the one-rank layout read whole, this rank's slab kept
+          const std::unique_ptr<FluidSolver> whole = std::make_unique<FluidSolver>(s.fluid_->params());
+          ar.group("fluid", [&] { fluid(ar, *whole); });
+          s.fluid_->adopt_whole(*whole);
+        } else {
+          ar.group("fluid", [&] { fluid(ar, *s.fluid_); });
+        }
+      } else {
+        ar.group("fluid", [&] { fluid(ar, *s.fluid_); });
+      }
       ar.group("coupling", [&] { coupling(ar, *s.coupling_); });
     }
   }
@@ -237,9 +248,11 @@ struct CheckpointAccess {
       copy.pack_and_drop(ids, rows);
     }
     const std::vector<double> all = comm.gather(mine, 0), all_hist = comm.gather(hist, 0), all_rows = comm.gather(rows, 0);
+    std::unique_ptr<FluidSolver> whole_fluid = s.fluid_ ? s.fluid_->gather_whole() : nullptr;
     if (!comm.root()) return nullptr;
 
     GatheredSimulationPtr g(new GatheredSimulation);
+    g->fluid = std::move(whole_fluid);
     const std::size_t total = all.size() / kRow;
     std::vector<std::size_t> by_id(total);
     for (std::size_t k = 0; k < total; ++k) by_id[k] = k;
@@ -308,6 +321,7 @@ struct CheckpointAccess {
       std::swap(s.order_, no_order);
       std::swap(s.wall_candidates_, no_walls);
       if (g->coupling) std::swap(*s.coupling_, *g->coupling);
+      if (g->fluid) std::swap(s.fluid_, g->fluid);
     };
     exchange();
     try {
@@ -391,7 +405,7 @@ struct CheckpointAccess {
     if (!s.beta_.empty() && s.beta_.size() != n) bad("beta", s.beta_.size(), n);
     if (s.resolved_) {
       const std::size_t cells = s.fluid_->grid().storage_size();
-      const FluidFields& f = s.fluid_->f_;
+      const FluidFields& f = s.fluid_->fields();
       for (const auto* v : {&f.void_fraction, &f.void_fraction_old, &f.pressure, &f.drag_coefficient, &f.velocity[0],
                             &f.velocity[1], &f.velocity[2]})
         if (v->size() != cells) bad("/simulation/fluid", v->size(), cells);
