@@ -68,10 +68,6 @@ void FluidGrid::fill_periodic(std::vector<double>& f) const {
   }
 }
 
-}  // namespace slurry
-
-namespace slurry {
-
 void FluidGrid::exchange_z(std::vector<double>& f) const {
   if (partners_.empty()) return;
   // One plane (stride_[2] doubles, x/y halo included) each way per neighbour: the owned layer
