@@ -8,7 +8,8 @@
 // particles across the rank borders and the periodic x-face, so particles migrate with their
 // contact histories), "lees-edwards" (z-slabs across the sliding periodic face; with the
 // prescribed shear flow, as the resolved fluid needs walls), "walls-z12" (z-slabs on a grid of
-// 2 x 2 x 12 cells: several fluid layers per rank).
+// 2 x 2 x 12 cells: several fluid layers per rank), "walls-z3" (2 x 2 x 3 cells: slabs of one
+// layer, whose border faces are next to a wall).
 //
 // With the resolved fluid the grid is cut into z-slabs (docs/mpi.md, stage 2): the test requires
 // that it was, that some particles' 29 points lie in cells of another rank's slab (a slab border
@@ -42,6 +43,7 @@ Case test_case(const std::string& variant, int ranks) {
       "particles.volume_fraction=0.45", "particles.friction=1.0", "lubrication.enabled=true",
       "repulsion.enabled=true", "repulsion.rate_ratio=1.0", "fluid.model=\"resolved\""};
   if (variant == "walls-x") sets.push_back(fmt::format("domain.decomposition=[{}, 1, 1]", ranks));
+  if (variant == "walls-z3") sets.push_back("domain.cells=[2, 2, 3]");  // one-layer slabs
   if (variant == "walls-z12") {
     sets.push_back("domain.cells=[2, 2, 12]");
     sets.push_back(fmt::format("domain.decomposition=[1, 1, {}]", ranks));
@@ -169,6 +171,10 @@ int main(int argc, char** argv) {
                     fluid_worst);
         if (!d.fluid_partitioned || d.fluid_velocity.size() != r.fluid_velocity.size() || !(fluid_worst <= 1e-9))
           failed = 1;
+        if (variant == "walls-z3" && d.fewest_layers != 1) {
+          std::printf("no one-layer slab: the variant does not test them\n");
+          failed = 1;
+        }
         if (variant == "walls-z12" && d.fewest_layers < 4) {
           std::printf("fewer than 4 fluid layers per rank: the variant does not test thick slabs\n");
           failed = 1;

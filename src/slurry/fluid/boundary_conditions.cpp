@@ -5,7 +5,8 @@ namespace slurry {
 // On a slab the layers facing a neighbour come from exchange_z first, so that a wall ghost
 // computed from the layer next to it (linear extrapolation on a one-layer slab) reads the
 // neighbour's value; only the slabs holding a wall write its ghosts; the x/y halo comes last, so
-// that the corners of the exchanged layers are filled too.
+// that the corners of the exchanged layers are filled too. (w's wall face, an owned layer, is
+// written before the exchange: fill_velocity_halo.)
 
 void fill_cell_halo(const FluidGrid& g, std::vector<double>& f) {
   g.exchange_z(f);
@@ -30,23 +31,28 @@ void fill_cell_halo_linear(const FluidGrid& g, std::vector<double>& f) {
 }
 
 void fill_velocity_halo(const FluidGrid& g, int d, std::vector<double>& f, double bottom, double top) {
-  g.exchange_z(f);
   const int nz = g.nz();
-  for (int j = 0; j < g.ny(); ++j)
-    for (int i = 0; i < g.nx(); ++i) {
-      if (d < 2) {
-        if (g.bottom_wall()) f[g.index(i, j, -1)] = 2.0 * bottom - f[g.index(i, j, 0)];
-        if (g.top_wall()) f[g.index(i, j, nz)] = 2.0 * top - f[g.index(i, j, nz - 1)];
-      } else {
-        // The wall faces: k = 0 of the bottom slab, k = nz of the top one. On a slab above
-        // another, k = 0 is the border face, an unknown of this slab.
+  if (d == 2) {
+    // The wall faces: k = 0 of the bottom slab, k = nz of the top one (on a slab above another,
+    // k = 0 is the border face, an unknown of this slab). Zeroed before the exchange: a one-layer
+    // bottom slab sends its k = 0, the wall face, to the slab above as that slab's k = -1.
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
         if (g.bottom_wall()) {
           f[g.index(i, j, -1)] = 0.0;
           f[g.index(i, j, 0)] = 0.0;
         }
         if (g.top_wall()) f[g.index(i, j, nz)] = 0.0;
       }
-    }
+    g.exchange_z(f);
+  } else {
+    g.exchange_z(f);
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        if (g.bottom_wall()) f[g.index(i, j, -1)] = 2.0 * bottom - f[g.index(i, j, 0)];
+        if (g.top_wall()) f[g.index(i, j, nz)] = 2.0 * top - f[g.index(i, j, nz - 1)];
+      }
+  }
   g.fill_periodic(f);
 }
 

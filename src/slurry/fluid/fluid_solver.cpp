@@ -337,12 +337,13 @@ void FluidSolver::update_mixture_velocity() {
     std::vector<double>& v = mixture_[d];
     for (std::size_t P = 0; P < n; ++P) v[P] = ef[P] * u[P] + (1.0 - ef[P]) * up[P];
   }
-  // Neither phase crosses the walls (on a slab: only where it holds them).
-  const int nz = grid_.nz();
+  // Neither phase crosses the walls. On a slab the wall faces are where the whole grid has them:
+  // the halo layer k = -1 of the slab above a one-layer bottom slab is the bottom wall too.
+  const int nz = grid_.nz(), k_bottom = -grid_.k_offset(), k_top = grid_.nz_whole() - grid_.k_offset();
   for (int j = -1; j <= grid_.ny(); ++j)
     for (int i = -1; i <= grid_.nx(); ++i) {
-      if (grid_.bottom_wall()) mixture_[2][grid_.index(i, j, 0)] = 0.0;
-      if (grid_.top_wall()) mixture_[2][grid_.index(i, j, nz)] = 0.0;
+      if (k_bottom >= -1) mixture_[2][grid_.index(i, j, k_bottom)] = 0.0;
+      if (k_top <= nz) mixture_[2][grid_.index(i, j, k_top)] = 0.0;
     }
 }
 
