@@ -42,6 +42,9 @@ Case test_case(const std::string& variant, int ranks) {
       "domain.size=[\"60 um\", \"60 um\", \"120 um\"]", "domain.cells=[2, 2, 6]", "domain.shear_rate=\"20000 1/s\"",
       "particles.volume_fraction=0.45", "particles.friction=1.0", "lubrication.enabled=true",
       "repulsion.enabled=true", "repulsion.rate_ratio=1.0", "fluid.model=\"resolved\""};
+  // The grids here are far below fluid.partition = "auto"'s threshold: the slabs are asked for,
+  // and "walls-whole" checks the whole grid on every rank (what "auto" gives small grids).
+  sets.push_back(variant == "walls-whole" ? "fluid.partition=\"whole\"" : "fluid.partition=\"z-slabs\"");
   if (variant == "walls-x") sets.push_back(fmt::format("domain.decomposition=[{}, 1, 1]", ranks));
   if (variant == "walls-z3") sets.push_back("domain.cells=[2, 2, 3]");  // one-layer slabs
   if (variant == "walls-z12") {
@@ -169,7 +172,9 @@ int main(int argc, char** argv) {
                     "largest fluid velocity difference %.3g of the wall speed\n",
                     d.fluid_partitioned ? "partitioned in z-slabs" : "NOT partitioned", d.fewest_layers, d.cut_stencils,
                     fluid_worst);
-        if (!d.fluid_partitioned || d.fluid_velocity.size() != r.fluid_velocity.size() || !(fluid_worst <= 1e-9))
+        const bool want_slabs = variant != "walls-whole";
+        if (d.fluid_partitioned != want_slabs || d.fluid_velocity.size() != r.fluid_velocity.size() ||
+            !(fluid_worst <= 1e-9))
           failed = 1;
         if (variant == "walls-z3" && d.fewest_layers != 1) {
           std::printf("no one-layer slab: the variant does not test them\n");
@@ -179,7 +184,7 @@ int main(int argc, char** argv) {
           std::printf("fewer than 4 fluid layers per rank: the variant does not test thick slabs\n");
           failed = 1;
         }
-        if (d.cut_stencils == 0) {
+        if (want_slabs && d.cut_stencils == 0) {
           std::printf("no particle's points cross a slab border: the variant does not test the exchange\n");
           failed = 1;
         }

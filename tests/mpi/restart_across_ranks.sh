@@ -15,7 +15,7 @@ trap 'rm -rf "$work"' EXIT
 sets=(--set 'domain.size=["60 um", "60 um", "120 um"]' --set 'domain.cells=[2, 2, 6]'
       --set 'domain.shear_rate="20000 1/s"' --set particles.volume_fraction=0.45 --set lubrication.enabled=true
       --set repulsion.enabled=true --set repulsion.rate_ratio=1.0 --set run.strain=0.04 --set run.average_from=0.01
-      --set output.every=0.002 --set output.checkpoint_every=0)
+      --set output.every=0.002 --set output.checkpoint_every=0 --set 'fluid.partition="z-slabs"')
 run1() { "$slurry" run "${sets[@]}" --quiet --threads 1 "$@"; }
 runN() { local n=$1; shift; "$mpiexec" -np "$n" "${flags[@]}" "$slurry" run "${sets[@]}" --quiet --threads 1 "$@"; }
 

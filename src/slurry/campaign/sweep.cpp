@@ -347,6 +347,7 @@ std::string comparable(Case c) {
   c.run.output.clear();
   c.output.checkpoint_every = d.output.checkpoint_every;
   c.domain.decomposition = d.domain.decomposition;  // how a run is cut among ranks, not what it is
+  c.fluid.partition = d.fluid.partition;
   c.output.vtk = d.output.vtk;
   c.output.vtk_every = d.output.vtk_every;
   return to_toml(c);

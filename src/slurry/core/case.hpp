@@ -33,6 +33,9 @@ struct Case {
   } domain;
   struct Fluid {
     std::string model = "resolved";  // "resolved" (VANS, the paper's model), "prescribed" (ideal simple shear) or "none"
+    // Distributed runs: the resolved grid whole on every rank ("whole"), cut into z-slabs
+    // ("z-slabs"), or "auto" (z-slabs from kAutoPartitionCellsPerRank cells per rank; docs/mpi.md).
+    std::string partition = "auto";
     double viscosity = 1e-3;
     double density = 1e3;
     double time_step = 1e-7;

@@ -209,6 +209,13 @@ const std::vector<Param>& schema() {
                  "fluid velocity: solved (VANS, Eqs. 1-2, two-way coupled: the paper's model), the ideal simple shear u = gamma-dot z e_x, or no fluid (dry granular)",
                  [](Case& c, const toml::node& n, const std::string& k) { c.fluid.model = read_string(n, k, {"prescribed", "resolved", "none"}); },
                  [](const Case& c) { return quote(c.fluid.model); }});
+    p.push_back({"fluid", "partition", "", "\"auto\", \"whole\" or \"z-slabs\"",
+                 "MPI runs: the resolved grid whole on every rank, cut into z-slabs (one per rank, halo exchange, "
+                 "distributed solves), or \"auto\": z-slabs from 4096 cells per rank (docs/mpi.md)",
+                 [](Case& c, const toml::node& n, const std::string& k) {
+                   c.fluid.partition = read_string(n, k, {"auto", "whole", "z-slabs"});
+                 },
+                 [](const Case& c) { return quote(c.fluid.partition); }});
     p.push_back(NUM("fluid", "viscosity", Viscosity, "> 0", "ambient fluid viscosity eta_e", fluid.viscosity));
     p.push_back(NUM("fluid", "density", Density, "> 0", "fluid density rho_e", fluid.density));
     p.push_back(NUM("fluid", "time_step", Time, "> 0, >= particles.time_step", "CFD time step dt_CFD (coupling interval = dt_CFD/dt_DEM)", fluid.time_step));

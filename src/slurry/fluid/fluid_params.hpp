@@ -2,6 +2,7 @@
 // Parameters of the volume-averaged fluid solver (SI units). The names follow the case file
 // keys (docs/physics_fluid.md lists them); validate() refuses anything that cannot work.
 #include <array>
+#include <string>
 
 #include "slurry/core/vec3.hpp"
 
@@ -21,7 +22,15 @@ struct FluidParams {
   double momentum_tolerance = 1e-12;       // fluid.momentum_tolerance
   double pressure_tolerance = 1e-12;       // fluid.pressure_tolerance
   int max_iterations = 20000;              // fluid.max_iterations (per linear solve)
+  std::string partition = "auto";          // fluid.partition: "auto", "whole" or "z-slabs" (several ranks)
 };
+
+// fluid.partition = "auto" cuts the grid into z-slabs from this many cells per rank on. Below it
+// each rank solves the whole (small) grid: the slabs' solves synchronise the ranks a few hundred
+// times per fluid step (every CG iteration's reductions and halo swaps), which costs more than
+// the redundant work on a small grid (docs/mpi.md, stage 2: a 2 x 2 x 12 grid on 2 ranks of a
+// loaded 2-core machine ran 11x slower cut than whole; Table I's 7 x 7 x 33 = 1617 cells stay whole).
+inline constexpr long kAutoPartitionCellsPerRank = 4096;
 
 // Throws InputError (key, value, allowed) for the first bad parameter.
 void validate(const FluidParams& p);

@@ -33,10 +33,13 @@ void make_vector(FaceVector& v, std::size_t n) {
 namespace {
 
 // Rank r of `comm` gets the layers [r nz / N, (r + 1) nz / N) (at least one each); the whole grid
-// when there is one rank or fewer layers than ranks.
-FluidGrid rank_slab(const FluidGrid& whole, const Comm& comm) {
+// when there is one rank, fewer layers than ranks, fluid.partition = "whole", or "auto" on a grid
+// of fewer than kAutoPartitionCellsPerRank cells per rank.
+FluidGrid rank_slab(const FluidGrid& whole, const Comm& comm, const std::string& partition) {
   const int ranks = comm.size(), r = comm.rank(), nz = whole.nz();
-  if (ranks < 2 || nz < ranks) return whole;
+  if (ranks < 2 || nz < ranks || partition == "whole") return whole;
+  const long cells = static_cast<long>(whole.nx()) * whole.ny() * nz;
+  if (partition == "auto" && cells < kAutoPartitionCellsPerRank * ranks) return whole;
   const auto layer = [&](int q) { return static_cast<int>(static_cast<long long>(q) * nz / ranks); };
   return FluidGrid::slab(whole, layer(r), layer(r + 1), comm, r > 0 ? r - 1 : -1, r + 1 < ranks ? r + 1 : -1);
 }
@@ -45,7 +48,7 @@ FluidGrid rank_slab(const FluidGrid& whole, const Comm& comm) {
 
 FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver, const Comm& comm)
     : params_((validate(params), params)), whole_grid_(params.box_size, params.cells),
-      grid_(rank_slab(whole_grid_, comm)),
+      grid_(rank_slab(whole_grid_, comm, params.partition)),
       pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<JacobiPcgPressureSolver>()) {
   const std::size_t n = grid_.storage_size();
   f_.void_fraction.assign(n, 1.0);

@@ -47,7 +47,7 @@ void restore_accumulators(const Hdf5File& f, RunAccumulators& acc);
 // Keys a restart may change: the length of the run, where it writes, how often it checkpoints,
 // how it is cut among MPI ranks.
 inline const std::vector<std::string> kRestartMayDiffer = {"run.strain", "run.output", "output.checkpoint_every",
-                                                            "domain.decomposition"};
+                                                            "domain.decomposition", "fluid.partition"};
 
 // The keys whose values differ between two resolved cases (to_toml texts), as
 // "key = A in the checkpoint, B here" (keys in only one of them included), except `ignore`.

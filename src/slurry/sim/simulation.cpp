@@ -175,6 +175,7 @@ Simulation::Simulation(const Case& c, const Packing& packing, const Comm& comm) 
     fp.top_wall_velocity = {wall_velocity_, 0, 0};
     fp.bg_D = c.fluid.bg_D;
     fp.bg_F = c.fluid.bg_F;
+    fp.partition = c.fluid.partition;
     fluid_ = std::make_unique<FluidSolver>(fp, nullptr, comm);  // z-slabs on several ranks
     fluid_->initialise_simple_shear();
     CouplingParams cp;
