@@ -46,6 +46,19 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   // Used only with lubrication.frame = "flow"; the default takes the particles' own velocities.
   const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;
   const Vec3 omega_flow{0.0, 0.5 * lub_shear, 0.0};
+  const Vec3* const flow_u = flow.flow_velocity;  // resolved fluid (null otherwise)
+  const Vec3* const flow_w = flow.flow_rotation;
+  // The pairs' squared reach, once per neighbour rebuild (NeighborList::reach2): the same
+  // product (a_r + a_s + reach) * (a_r + a_s + reach) that the loop compared against before.
+  if (list.reach2.size() != list.partner.size()) {
+    list.reach2.resize(list.partner.size());
+    for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
+      for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
+        const std::uint32_t j = list.partner[q];
+        const double reach_dist = p.radius[i] + p.radius[j] + model.pair[p.species[i]][p.species[j]].reach;
+        list.reach2[q] = reach_dist * reach_dist;
+      }
+  }
 #pragma omp parallel if (n >= kParallelThreshold)
   {
     const int t = omp_get_thread_num();
@@ -77,6 +90,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
     const int* __restrict species = p.species.data();
     const std::uint32_t* __restrict first = list.first.data();
     const std::uint32_t* __restrict partner = list.partner.data();
+    const double* __restrict reach2 = list.reach2.data();
     const PairHistory hist{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()};
     const Box bx = box;
     PairTally local;
@@ -91,25 +105,37 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
     const double Lz = box.L.z;
 #pragma omp for schedule(dynamic, 256)
     for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xr{px[i], py[i], pz[i]}, vr{pvx[i], pvy[i], pvz[i]}, wr{pwx[i], pwy[i], pwz[i]};
-      const double ar = radius[i];
-      const int sr = species[i];
+      const Vec3 xr{px[i], py[i], pz[i]};
+      // Most listed pairs are out of reach (granular: 96%; the skin is wider than every cut-off),
+      // and most particles of a dry packing have no pair in reach at all: the particle's own
+      // velocities and radius are loaded, and its force sums added, only once a pair of it is
+      // found in reach (`in_reach`), so such a particle costs the screening of its pairs only.
+      bool in_reach = false;
+      Vec3 vr, wr, wr_flow;
+      double ar = 0;
+      int sr = 0;
       // A pair listed under a ghost is tallied by the rank owning that ghost: each pair counts once.
       [[maybe_unused]] const bool counted = i < n_owned;
       Vec3 fr_sum, tr_sum;
       for (std::uint32_t q = first[i]; q < first[i + 1]; ++q) {
         const std::uint32_t j = partner[q];
-        const int ss = species[j];
-        const PairConstants& c = model.pair[sr][ss];
         int zs;
         const Vec3 d = bx.minimum_image(Vec3{px[j] - xr.x, py[j] - xr.y, pz[j] - xr.z}, zs);
         const double dist2 = norm2(d);
-        const double as = radius[j];
-        const double reach_dist = ar + as + c.reach;
-        if (dist2 >= reach_dist * reach_dist) {
+        if (dist2 >= reach2[q]) {  // (a_r + a_s + reach)^2, per pair (NeighborList::reach2)
           release_history(hist, q);
           continue;
         }
+        if (!in_reach) {
+          in_reach = true;
+          vr = {pvx[i], pvy[i], pvz[i]};
+          wr = {pwx[i], pwy[i], pwz[i]};
+          wr_flow = wr - omega_flow;  // lubrication's rotation of r relative to the undisturbed flow
+          ar = radius[i];
+          sr = species[i];
+        }
+        const double as = radius[j];
+        const PairConstants& c = model.pair[sr][species[j]];
         const double dist = std::sqrt(dist2);
         const Vec3 k = d * (1.0 / dist);  // from r to s (one division, not three)
         const double h = dist - ar - as;  // surface gap
@@ -160,11 +186,11 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           // Eqs. (15)-(16). With frame = "flow", relative to the undisturbed simple shear: minus
           // the affine difference u(x_r) - u(x_s) = gamma-dot (z_r - z_s) e_x = -gamma-dot d_z e_x.
           Vec3 du = v_rel;
-          Vec3 wr_rel = wr - omega_flow, ws_rel = ws - omega_flow;
-          if (flow.flow_velocity) {  // the resolved fluid's local velocity and rotation instead
-            du -= flow.flow_velocity[i] - flow.flow_velocity[j];
-            wr_rel = wr - flow.flow_rotation[i];
-            ws_rel = ws - flow.flow_rotation[j];
+          Vec3 wr_rel = wr_flow, ws_rel = ws - omega_flow;
+          if (flow_u) {  // the resolved fluid's local velocity and rotation instead
+            du -= flow_u[i] - flow_u[j];
+            wr_rel = wr - flow_w[i];
+            ws_rel = ws - flow_w[j];
           } else {
             du.x += lub_shear * d.z;
           }
@@ -215,6 +241,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         ty[j] += torque_s.y;
         tz[j] += torque_s.z;
       }
+      if (!in_reach) continue;  // fr_sum, tr_sum are zero: p.f / p.t unchanged
       fx[i] += fr_sum.x;
       fy[i] += fr_sum.y;
       fz[i] += fr_sum.z;

@@ -204,6 +204,7 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
   list.shear_y.assign(np, 0.0);
   list.shear_z.assign(np, 0.0);
   list.touching.assign(np, 0);
+  list.reach2.clear();  // the pair pass refills it for the new pairs
   if (!kept_.empty()) {
     for (std::size_t i = 0; i < n; ++i)
       for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k) {

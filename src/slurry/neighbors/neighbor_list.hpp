@@ -18,6 +18,11 @@ struct NeighborList {
   // orientation (the first particle relative to its partner). Zero when not in contact.
   std::vector<double> shear_x, shear_y, shear_z;
   std::vector<std::uint8_t> touching;  // 1 while the pair is in contact (its spring is live)
+  // (a_r + a_s + reach_rs)^2 of each listed pair: the squared centre distance from which on the
+  // pair has no force. Filled by the pair pass from the interaction model when its size does not
+  // match partner (list_pairs and a checkpoint read clear it), so that the pass rejects the pairs
+  // out of reach with one load and one compare (no radius, species or constants lookups).
+  std::vector<double> reach2;
   std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
   double le_offset0 = 0;            // Lees-Edwards offset at the last build
   double skin = 0;

@@ -71,6 +71,7 @@ struct CheckpointAccess {
     ar.value("skin", l.skin);
     ar.value("cutoff", l.cutoff);
     ar.value("builds", l.builds);
+    l.reach2.clear();  // derived from the pairs and the model: the next pair pass refills it
   }
 
   template <class Ar>
@@ -282,6 +283,7 @@ struct CheckpointAccess {
     nl.skin = l.skin;
     nl.cutoff = l.cutoff;
     nl.builds = l.builds;
+    nl.reach2.clear();
     if (s.coupling_) {
       g->coupling.emplace(*s.coupling_);
       FluidParticleCoupling& c = *g->coupling;
