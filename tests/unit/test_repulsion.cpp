@@ -2,7 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
+#include "slurry/core/fast_math.hpp"
 #include "slurry/interactions/repulsion.hpp"
 #include "support/two_body.hpp"
 
@@ -20,6 +23,26 @@ TEST(Repulsion, EquationThirtyFiveAtSeveralGaps) {
   }
   EXPECT_EQ(repulsive_force(p, p.h_cut * 1.0001), 0.0);
   EXPECT_LT(repulsive_force(p, p.h_cut * 0.9999), 1.001e-4 * F0);
+}
+
+// The pair kernel's inline exp (core/fast_math.hpp) against libm: within 2 ulp over Eq. (35)'s
+// arguments (-ln(1/tolerance) .. 0) and the whole fast range; libm's special values beyond it.
+TEST(Repulsion, InlineExpWithinTwoUlpOfLibm) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> kernel(-12.0, 0.0), wide(-700.0, 700.0);
+  const auto ulps = [](double a, double b) {
+    return std::abs(a - b) / (std::nextafter(b, std::numeric_limits<double>::infinity()) - b);
+  };
+  double worst = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const double x = k % 2 ? kernel(rng) : wide(rng);
+    worst = std::max(worst, ulps(fast_math::exp(x), std::exp(x)));
+  }
+  EXPECT_LE(worst, 2.0);
+  EXPECT_EQ(fast_math::exp(0.0), 1.0);
+  EXPECT_EQ(fast_math::exp(-800.0), std::exp(-800.0));
+  EXPECT_EQ(fast_math::exp(800.0), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(fast_math::exp(std::numeric_limits<double>::quiet_NaN())));
 }
 
 TEST(Repulsion, PairLoopGivesEquationThirtyFive) {

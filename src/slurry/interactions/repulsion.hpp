@@ -5,6 +5,8 @@
 // (DESIGN.md §3: the length in the exponent is the Debye length lambda_D = kappa^-1.)
 #include <cmath>
 
+#include "slurry/core/fast_math.hpp"
+
 namespace slurry {
 
 struct RepulsionParameters {
@@ -23,9 +25,9 @@ struct RepulsionParameters {
 inline double repulsive_force(const RepulsionParameters& p, double h) {
   if (h >= p.h_cut) return 0.0;
   if (h <= p.delta) return p.F0;
-  // libm's exp: an inline series with fewer instructions had three times its latency
-  // (docs/performance.md, issue 7).
-  return p.F0 * std::exp((p.delta - h) * p.inv_debye_length);
+  // The inline table-driven exp (core/fast_math.hpp): no call, so the pair loop keeps its
+  // registers (docs/performance.md, issue 7, perf2).
+  return p.F0 * fast_math::exp((p.delta - h) * p.inv_debye_length);
 }
 
 // Eq. (52): gamma-dot* = F0 / (6 pi eta a^2 eps^-3.70), eps = 1 - phi.
