@@ -30,11 +30,10 @@ struct Box {
     }
     // Positions are kept within a fraction of the skin of the box (wrapped at every rebuild), so
     // |d| < 1.5 L and one compare-and-subtract per axis finds the nearest image (cheaper than
-    // nearbyint, which portable x86-64 code calls in libm).
-    if (d.x > 0.5 * L.x) d.x -= L.x;
-    else if (d.x < -0.5 * L.x) d.x += L.x;
-    if (d.y > 0.5 * L.y) d.y -= L.y;
-    else if (d.y < -0.5 * L.y) d.y += L.y;
+    // nearbyint, which portable x86-64 code calls in libm). One test of |d| per axis (the pair
+    // loop's common case, no shift, is one compare): d - copysign(L, d) is d - L or exactly d + L.
+    if (std::abs(d.x) > 0.5 * L.x) d.x -= std::copysign(L.x, d.x);
+    if (std::abs(d.y) > 0.5 * L.y) d.y -= std::copysign(L.y, d.y);
     return d;
   }
 

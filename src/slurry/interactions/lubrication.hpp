@@ -126,11 +126,14 @@ struct LubricationPairForces {
 //   T_r = -B11 du x k - C11 (I - kk).omega_r - C12 (I - kk).omega_s
 //       = -B11 du x k - (C11 omega_r + C12 omega_s) + (C11 omega_r.k + C12 omega_s.k) k
 //   T_s = -B21 du x k - (C22 omega_s + C12 omega_r) + (C22 omega_s.k + C12 omega_r.k) k
+// kWithinCutoff: the caller has tested h < c.outer_cutoff (the pair loop does), so the cut-off
+// factor is 1 and is left out (x * 1 = x: the same results).
+template <bool kWithinCutoff = false>
 inline LubricationPairForces lubrication_pair(const LubricationPairConstants& c, const Vec3& k,
                                               double h, const Vec3& du, const Vec3& omega_r,
                                               const Vec3& omega_s) {
   const double hr = std::max(h, c.inner_cutoff);
-  const double on = h < c.outer_cutoff ? 1.0 : 0.0;
+  const double on = kWithinCutoff || h < c.outer_cutoff ? 1.0 : 0.0;
   const double log_term = -fast_math::log(hr * c.xi_per_gap) * on;  // ln(1/xi), zero beyond h_max
   const double XA = c.normal_inv_h * on / hr + c.normal_log * log_term;
   const double YA = c.tangential * log_term;

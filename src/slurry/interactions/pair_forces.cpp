@@ -182,7 +182,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
             }
           }
         }
-        if (c.lubrication && h < c.lub_h_max) {
+        if (c.lubrication && h < c.lub_pair.outer_cutoff) {  // = lub_h_max (make_interaction_model)
           // Eqs. (15)-(16). With frame = "flow", relative to the undisturbed simple shear: minus
           // the affine difference u(x_r) - u(x_s) = gamma-dot (z_r - z_s) e_x = -gamma-dot d_z e_x.
           Vec3 du = v_rel;
@@ -194,7 +194,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           } else {
             du.x += lub_shear * d.z;
           }
-          const LubricationPairForces lf = lubrication_pair(c.lub_pair, k, h, du, wr_rel, ws_rel);
+          const LubricationPairForces lf = lubrication_pair<true>(c.lub_pair, k, h, du, wr_rel, ws_rel);  // h tested above
           f += lf.force_r;
           torque_r += lf.torque_r;
           torque_s += lf.torque_s;
