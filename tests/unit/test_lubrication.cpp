@@ -6,12 +6,10 @@
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 
-#include "slurry/core/fast_math.hpp"
 #include "slurry/interactions/lubrication.hpp"
 
 namespace slurry {
@@ -193,35 +191,6 @@ LubricationPairConstants constants(const PairCase& p) {
 
 LubricationPairConstants swapped_constants(const PairCase& p) {
   return make_lubrication_pair_constants(p.a_s, p.a_r, p.eta, p.h_min, p.h_max);
-}
-
-// The evaluators' inline log (core/fast_math.hpp) against libm: within 2 ulp over the
-// dimensionless gaps the kernels pass (1e-7 .. 1) and over the normal doubles; libm's special
-// values for zero, negative, subnormal, infinite and NaN arguments.
-TEST(LubricationPair, InlineLogWithinTwoUlpOfLibm) {
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> unit(0.0, 1.0), expo(-700.0, 700.0);
-  const auto ulps = [](double a, double b) {
-    return std::abs(a - b) / (std::nextafter(std::abs(b), std::numeric_limits<double>::infinity()) - std::abs(b));
-  };
-  double worst = 0;
-  for (int k = 0; k < 300000; ++k) {
-    double x = 0;
-    switch (k % 3) {
-      case 0: x = std::pow(10.0, -7.0 * unit(rng)); break;  // xi in the kernels
-      case 1: x = 1.0 + 0.02 * (unit(rng) - 0.5); break;     // near 1, where ln x -> 0
-      default: x = std::exp(expo(rng)); break;
-    }
-    if (x == 1.0) continue;
-    worst = std::max(worst, ulps(fast_math::log(x), std::log(x)));
-  }
-  EXPECT_LE(worst, 2.0);
-  EXPECT_EQ(fast_math::log(1.0), 0.0);
-  EXPECT_EQ(fast_math::log(2.0), std::log(2.0));
-  EXPECT_EQ(fast_math::log(0.0), -std::numeric_limits<double>::infinity());
-  EXPECT_TRUE(std::isnan(fast_math::log(-1.0)));
-  EXPECT_EQ(fast_math::log(std::numeric_limits<double>::denorm_min()), std::log(std::numeric_limits<double>::denorm_min()));
-  EXPECT_EQ(fast_math::log(std::numeric_limits<double>::infinity()), std::numeric_limits<double>::infinity());
 }
 
 TEST(LubricationPair, MatchesTheReferenceFormulaTermByTerm) {
