@@ -119,17 +119,21 @@ struct LubricationPairForces {
 // The projections are expanded so that the pair costs two cross products and three dot
 // products (this runs once per lubricated pair per step, the pair loop's largest cost). The
 // log stays libm's: an inline series (one division, a degree-9 polynomial) had fewer
-// instructions but was slower than glibc's table-driven log (docs/performance.md, issue 7).
+// instructions but was slower than glibc's table-driven log, and so was a division-free
+// table-driven one (docs/performance.md, issue 7 and its second pass).
 //   F_r = -XA du_n k - YA (du - du_n k) + B11 omega_r x k + B21 omega_s x k
 //       = (YA - XA) du_n k - YA du + (B11 omega_r + B21 omega_s) x k
 //   T_r = -B11 du x k - C11 (I - kk).omega_r - C12 (I - kk).omega_s
 //       = -B11 du x k - (C11 omega_r + C12 omega_s) + (C11 omega_r.k + C12 omega_s.k) k
 //   T_s = -B21 du x k - (C22 omega_s + C12 omega_r) + (C22 omega_s.k + C12 omega_r.k) k
+// kWithinCutoff: the caller has tested h < c.outer_cutoff (the pair loop does), so the cut-off
+// factor is 1 and is left out (x * 1 = x: the same results).
+template <bool kWithinCutoff = false>
 inline LubricationPairForces lubrication_pair(const LubricationPairConstants& c, const Vec3& k,
                                               double h, const Vec3& du, const Vec3& omega_r,
                                               const Vec3& omega_s) {
   const double hr = std::max(h, c.inner_cutoff);
-  const double on = h < c.outer_cutoff ? 1.0 : 0.0;
+  const double on = kWithinCutoff || h < c.outer_cutoff ? 1.0 : 0.0;
   const double log_term = -std::log(hr * c.xi_per_gap) * on;  // ln(1/xi), zero beyond h_max
   const double XA = c.normal_inv_h * on / hr + c.normal_log * log_term;
   const double YA = c.tangential * log_term;
