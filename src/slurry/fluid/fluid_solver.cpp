@@ -28,6 +28,17 @@ void make_vector(FaceVector& v, std::size_t n) {
   for (auto& c : v) c.assign(n, 0.0);
 }
 
+// The uniform initial state (clear fluid at rest, no drag) on n entries.
+void make_uniform(FluidFields& f, std::size_t n) {
+  f.void_fraction.assign(n, 1.0);
+  f.void_fraction_old.assign(n, 1.0);
+  f.pressure.assign(n, 0.0);
+  f.drag_coefficient.assign(n, 0.0);
+  make_vector(f.solid_velocity, n);
+  make_vector(f.body_force, n);
+  make_vector(f.velocity, n);
+}
+
 }  // namespace
 
 namespace {
@@ -51,13 +62,7 @@ FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolv
       grid_(rank_slab(whole_grid_, comm, params.partition)),
       pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<JacobiPcgPressureSolver>()) {
   const std::size_t n = grid_.storage_size();
-  f_.void_fraction.assign(n, 1.0);
-  f_.void_fraction_old.assign(n, 1.0);
-  f_.pressure.assign(n, 0.0);
-  f_.drag_coefficient.assign(n, 0.0);
-  make_vector(f_.solid_velocity, n);
-  make_vector(f_.body_force, n);
-  make_vector(f_.velocity, n);
+  make_uniform(f_, n);
   eta_extra_.assign(n, 0.0);
   mu_eff_.assign(n, 0.0);
   for (FaceVector* v : {&eps_face_, &eps_face_old_, &drag_face_, &solid_face_, &force_face_, &a_, &mixture_,
@@ -70,14 +75,7 @@ FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolv
   update_phase_coefficients(1.0);
   update_mixture_velocity();
   if (partitioned()) {  // the same uniform initial state on the whole grid
-    const std::size_t nw = whole_grid_.storage_size();
-    whole_.void_fraction.assign(nw, 1.0);
-    whole_.void_fraction_old.assign(nw, 1.0);
-    whole_.pressure.assign(nw, 0.0);
-    whole_.drag_coefficient.assign(nw, 0.0);
-    make_vector(whole_.solid_velocity, nw);
-    make_vector(whole_.body_force, nw);
-    make_vector(whole_.velocity, nw);
+    make_uniform(whole_, whole_grid_.storage_size());
     assemble();
   }
 }
