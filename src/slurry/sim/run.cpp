@@ -101,7 +101,7 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
   const bool root = comm.root();
 
   check_time_step(c, scales, opt.force);
-  if (const std::string w = damping_number_warning(scales); !w.empty()) std::cerr << "slurry: WARNING: " << w << "\n";
+  if (const std::string w = damping_number_warning(scales); root && !w.empty()) std::cerr << "slurry: WARNING: " << w << "\n";
 
   // Everything that can refuse the case (or the checkpoint it continues) happens before the
   // output folder is written to.
