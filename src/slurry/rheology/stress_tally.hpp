@@ -2,6 +2,7 @@
 // Sums of the pair virial by contribution, sigma_ij V = -sum_pairs (x_r - x_s)_i (f_rs)_j, with
 // f_rs the force on r from s (tension positive: a repulsive pair gives a positive pressure);
 // for equal spheres this is Eqs. (17), (44), (45). Divided by V when reported.
+#include <algorithm>
 #include <array>
 #include <vector>
 
@@ -68,6 +69,18 @@ struct PairTally {
       separation_force[k] += o.separation_force[k];
     }
     return *this;
+  }
+
+  // Every sum back to zero; the shapes (bins, cells, separation range) stay, nothing is allocated.
+  void clear() {
+    for (Tensor3& t : virial) t = Tensor3{};
+    contacts = 0;
+    max_overlap = 0;
+    hbar_num = hbar_den = 0;
+    separation_count.fill(0.0);
+    separation_force.fill(0.0);
+    std::fill(bin_shear.begin(), bin_shear.end(), 0.0);
+    std::fill(cell_virial.begin(), cell_virial.end(), 0.0);
   }
 };
 

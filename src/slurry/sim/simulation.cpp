@@ -386,10 +386,13 @@ int Simulation::sample_window() const { return std::max(2, coupling_interval_ + 
 void Simulation::step_tallied() {
   if (window_steps_ == 0) {
     window_pairs_ = fresh_pair_tally();
+    step_pairs_ = window_pairs_;  // zero, with the window's shape
     window_walls_ = {};
     window_alternating_ = 0;
+  } else {
+    step_pairs_.clear();  // the pair pass adds to it: no allocation inside the window
   }
-  PairTally pt = fresh_pair_tally();
+  PairTally& pt = step_pairs_;
   WallTally wt;
   advance(&pt, &wt);
   window_pairs_ += pt;

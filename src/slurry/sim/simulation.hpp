@@ -169,6 +169,7 @@ class Simulation {
   // The open sampling window: summed tallies, the alternating sum of the lubrication shear
   // stress, the steps in it. Empty between windows (checkpoints are written only then).
   PairTally window_pairs_;
+  PairTally step_pairs_;  // one step's tally, shaped once per window and cleared each step
   WallTally window_walls_;
   double window_alternating_ = 0;
   int window_steps_ = 0;
