@@ -3,6 +3,7 @@
 // continued with --restart writes the same timeseries.csv and summary.json as an uninterrupted
 // run; damaged or mismatched checkpoints are refused (exit status 2) and left as they were; a
 // failed write never replaces a good checkpoint.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -318,4 +319,50 @@ TEST_F(RestartThroughBinary, DamagedOrMismatchedCheckpointsAreRefused) {
     EXPECT_EQ(read_text(dir / "timeseries.csv"), ts);
     EXPECT_FALSE(fs::exists(dir / "summary.json"));
   }
+}
+
+// A restart may move run.average_from to the checkpoint's strain or later: the run then averages
+// over the new window only (the mean of the timeseries rows in it), and an earlier start, which
+// would need samples already summed to be taken out, is refused naming the key.
+TEST_F(RestartThroughBinary, AveragingWindowMovesOnlyPastTheCheckpoint) {
+  const fs::path stopped = root_ / "window_src";
+  const Outcome first = run_slurry(args(stopped, "--stop-after-steps 777"));
+  ASSERT_EQ(first.status, 143) << first.output;
+  const auto at = first.output.find("at strain ");
+  ASSERT_NE(at, std::string::npos) << first.output;
+  const double s = std::stod(first.output.substr(at + 10));
+  ASSERT_GT(s, 0.011);  // past the case's run.average_from = 0.01, so the old window had samples
+  ASSERT_LT(s, 0.05);
+
+  const fs::path early = root_ / "window_early";
+  fs::copy(stopped, early, fs::copy_options::recursive);
+  Outcome o = run_slurry(args(early, fmt::format("--restart --set run.average_from={}", s / 2)));
+  EXPECT_EQ(o.status, 2) << o.output;
+  EXPECT_NE(o.output.find("run.average_from"), std::string::npos) << o.output;
+  EXPECT_FALSE(fs::exists(early / "summary.json"));
+
+  // Between two samples (every 0.001), so that the window's first sample is unambiguous.
+  const double from = s + 0.0035;
+  o = run_slurry(args(stopped, fmt::format("--restart --set run.average_from={}", from)));
+  ASSERT_EQ(o.status, 0) << o.output;
+  EXPECT_NE(o.output.find("averaging window now starts"), std::string::npos) << o.output;
+  std::istringstream ts(read_text(stopped / "timeseries.csv"));
+  std::string line;
+  std::getline(ts, line);  // header: strain,time,eta_r,...
+  double sum = 0;
+  int n = 0, all = 0;
+  while (std::getline(ts, line)) {
+    ++all;
+    const double strain = std::stod(line);
+    const auto c1 = line.find(','), c2 = line.find(',', c1 + 1);
+    if (strain >= from) sum += std::stod(line.substr(c2 + 1)), ++n;
+  }
+  ASSERT_GT(n, 10);
+  ASSERT_GT(all, n + 10);  // the timeseries keeps the samples before the window
+  const nlohmann::json j = nlohmann::json::parse(read_text(stopped / "summary.json"));
+  EXPECT_NEAR(j["eta_r"].get<double>(), sum / n, 1e-5 * std::abs(sum / n));  // the csv's 6 digits
+  EXPECT_NEAR(j["average_from"].get<double>(), from, 1e-12);
+  // The uninterrupted run (window from 0.01) averaged other samples.
+  const nlohmann::json whole = nlohmann::json::parse(read_text(root_ / "whole" / "summary.json"));
+  EXPECT_GT(std::abs(whole["eta_r"].get<double>() - sum / n), 1e-4 * std::abs(sum / n));
 }

@@ -193,6 +193,18 @@ TEST(Sweep, RunStateFromTheFolder) {
   Case shorter = c;
   shorter.run.strain = 0.5 * c.run.strain;  // the checkpoint is beyond it: a different run
   EXPECT_EQ(run_state(d / "r", shorter), RunState::Changed);
+  // ... and with it the averaging window may move to the old end or later (a new window wholly
+  // after the old run), not into the old run (its samples cannot be taken out of the sums).
+  Case later_window = longer;
+  later_window.run.average_from = c.run.strain;
+  EXPECT_EQ(run_state(d / "r", later_window), RunState::Extend);
+  Case earlier_window = longer;
+  earlier_window.run.average_from = 0.5 * c.run.strain;
+  ASSERT_NE(earlier_window.run.average_from, c.run.average_from);
+  EXPECT_EQ(run_state(d / "r", earlier_window), RunState::Changed);
+  Case window_only = c;
+  window_only.run.average_from = 0.5 * c.run.strain;  // the same length, another window: another run
+  EXPECT_EQ(run_state(d / "r", window_only), RunState::Changed);
   Case longer_other = other;
   longer_other.run.strain = 2 * c.run.strain;  // a longer window of another case is still another case
   EXPECT_EQ(run_state(d / "r", longer_other), RunState::Changed);

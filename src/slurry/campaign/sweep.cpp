@@ -394,9 +394,12 @@ RunState run_state(const fs::path& run_dir, const Case& c, std::string* differen
   if (old != now) {
     if (difference) *difference = first_difference(old, now);
     // Only a longer run.strain: the same trajectory continued from the checkpoint (the averaging
-    // window, from run.average_from, grows; `slurry run --restart` accepts this one change).
+    // window, from run.average_from, grows; `slurry run --restart` accepts this change). With it,
+    // run.average_from may move to the old end or later: the continued run averages over a new
+    // window that lies wholly after the old run (a slow transient discarded).
     Case longer = folder_case;
     longer.run.strain = c.run.strain;
+    if (c.run.average_from >= folder_case.run.strain) longer.run.average_from = c.run.average_from;
     if (checkpoint && c.run.strain > folder_case.run.strain && comparable(longer) == now) return RunState::Extend;
     return RunState::Changed;
   }

@@ -132,6 +132,10 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     keep_profile_sums_on_root(acc.profile, root);  // a distributed run sums them per rank
     const CheckpointInfo info = read_checkpoint_info(*checkpoint);
     checkpoint.reset();
+    // run.average_from moved to the checkpoint's strain or later (open_run_checkpoint checked):
+    // the new window starts empty.
+    const bool new_window = moves_averaging_window(info.case_toml, c);
+    if (new_window) acc.clear_window(bins, c.domain.size.z, c.domain.size.x * c.domain.size.y);
     if (acc.step > total_steps)
       throw InputError("run.strain", fmt::format("{:g}", c.run.strain),
                        fmt::format("the checkpoint in {} is at strain {:.6g} (step {}), beyond this run.strain; "
@@ -154,6 +158,10 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     if (opt.progress && root)
       std::cerr << fmt::format("slurry: continuing {} from its checkpoint at strain {:.6g} (step {} of {})\n",
                                opt.out.string(), sim.strain(), acc.step, total_steps);
+    if (new_window && root)
+      std::cerr << fmt::format("slurry: the averaging window now starts at strain {:g} (run.average_from); the "
+                               "earlier window's averages are discarded, timeseries.csv keeps every sample\n",
+                               c.run.average_from);
   }
 
   // Rank 0 writes every file; the other ranks' copies of the outputs are the same numbers.

@@ -84,10 +84,30 @@ CheckpointInfo read_checkpoint_info(const Hdf5File& f) {
   return info;
 }
 
+bool moves_averaging_window(const std::string& checkpoint_toml, const Case& c) {
+  const std::string key = "run.average_from";
+  auto a = flatten(checkpoint_toml), b = flatten(to_toml(c));
+  return a[key] != b[key];
+}
+
 Hdf5File open_run_checkpoint(const std::filesystem::path& file, const Case& c, std::size_t n_particles_expected) {
   Hdf5File f = open_checkpoint_file(file);
   const CheckpointInfo info = read_checkpoint_info(f);
-  const std::vector<std::string> diff = case_differences(info.case_toml, to_toml(c), kRestartMayDiffer);
+  std::vector<std::string> may_differ = kRestartMayDiffer;
+  if (moves_averaging_window(info.case_toml, c)) {
+    // Samples already averaged cannot be taken out again, so the window may only move to where
+    // none of its samples has been taken: the checkpoint's strain or later (round-off allowed).
+    if (c.run.average_from < info.strain * (1 - 1e-12))
+      throw InputError("run.average_from", fmt::format("{:g}", c.run.average_from),
+                       fmt::format("the checkpoint {} is at strain {:.6g} and averaged from run.average_from = {}; "
+                                   "a restart may move the averaging window only to start at or after the "
+                                   "checkpoint (the window then starts afresh): expected run.average_from = {} or "
+                                   ">= {:.6g}",
+                                   file.string(), info.strain, flatten(info.case_toml)["run.average_from"],
+                                   flatten(info.case_toml)["run.average_from"], info.strain));
+    may_differ.push_back("run.average_from");
+  }
+  const std::vector<std::string> diff = case_differences(info.case_toml, to_toml(c), may_differ);
   if (!diff.empty()) {
     std::string list;
     for (std::size_t k = 0; k < diff.size() && k < 8; ++k) list += (k ? "; " : "") + diff[k];
@@ -96,7 +116,7 @@ Hdf5File open_run_checkpoint(const std::filesystem::path& file, const Case& c, s
                      fmt::format("the checkpoint was written for a different case: {}. Only {} may change on a "
                                  "restart; restart with the run's own case (its case.toml) or start a new run "
                                  "in another folder",
-                                 list, fmt::join(kRestartMayDiffer, ", ")));
+                                 list, fmt::join(may_differ, ", ")));
   }
   if (n_particles_expected > 0 && info.n_particles != n_particles_expected)
     throw InputError("--restart", file.string(),

@@ -49,6 +49,11 @@ void restore_accumulators(const Hdf5File& f, RunAccumulators& acc);
 inline const std::vector<std::string> kRestartMayDiffer = {"run.strain", "run.output", "output.checkpoint_every",
                                                             "domain.decomposition", "fluid.partition"};
 
+// Whether the case moves the start of the averaging window (run.average_from) away from the
+// checkpoint's. open_run_checkpoint accepts that only to the checkpoint's strain or later; the run
+// then empties its window accumulators (RunAccumulators::clear_window) and averages afresh.
+bool moves_averaging_window(const std::string& checkpoint_toml, const Case& c);
+
 // The keys whose values differ between two resolved cases (to_toml texts), as
 // "key = A in the checkpoint, B here" (keys in only one of them included), except `ignore`.
 std::vector<std::string> case_differences(const std::string& checkpoint_toml, const std::string& current_toml,

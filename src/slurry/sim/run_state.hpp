@@ -37,6 +37,19 @@ struct RunAccumulators {
   std::vector<double> w_lubrication_alternation;
   std::vector<double> vtk_times;  // time of each VTK frame written; frame k is vtk/particles_{k:06d}.vtu
 
+  // Empties the averaging window (a restart that moves run.average_from to the checkpoint's strain
+  // or later: none of the new window's samples has been taken). The timeseries and the output
+  // bookkeeping stay.
+  void clear_window(int bins, double Lz, double area) {
+    w_total.clear(), w_fluid.clear(), w_contact.clear(), w_repulsion.clear(), w_lubrication.clear();
+    w_wall.clear(), w_field.clear(), w_field_ratio.clear(), w_wall_bottom.clear();
+    w_lubrication_alternation.clear();
+    profile = SolidProfile(bins, Lz, area);
+    hbar_num = hbar_den = 0;
+    sep_count.clear(), sep_force.clear();
+    field = FieldProfile{};
+  }
+
   template <class Ar>
   void io(Ar& ar) {
     ar.value("step", step);
