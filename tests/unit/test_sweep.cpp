@@ -404,6 +404,18 @@ TEST(Sweep, ExtendsFinishedRunsToALongerStrain) {
   o = run_slurry("sweep " + longer.string() + " --out " + out.string() + " --dry-run");
   EXPECT_EQ(o.status, 0) << o.output;
   EXPECT_EQ(count(o.output, " extend "), 1) << o.output;
+  // An extension that fails (here: a damaged checkpoint) leaves the run partial, not done: the
+  // shorter run's summary is kept aside, and a rerun retries the extension.
+  const fs::path run_dir = out / "runs" / "mu1";
+  const std::string good_checkpoint = read(run_dir / "checkpoint.h5");
+  write(run_dir / "checkpoint.h5", "damaged");
+  o = run_slurry("sweep " + longer.string() + " --out " + out.string());
+  EXPECT_EQ(o.status, 3) << o.output;
+  EXPECT_FALSE(fs::exists(run_dir / "summary.json"));
+  EXPECT_TRUE(fs::exists(run_dir / "summary_strain_0.01.json")) << read(run_dir / "sweep.log");
+  write(run_dir / "checkpoint.h5", good_checkpoint);
+  o = run_slurry("sweep " + longer.string() + " --out " + out.string() + " --dry-run");
+  EXPECT_EQ(count(o.output, " partial "), 1) << o.output;
   o = run_slurry("sweep " + longer.string() + " --out " + out.string());
   ASSERT_EQ(o.status, 0) << o.output;
   EXPECT_NE(o.output.find("mu1: started (resuming)"), std::string::npos) << o.output;

@@ -211,6 +211,19 @@ SweepOutcome run_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs,
     const SweepRun& r = runs[i];
     const fs::path dir = r.c.run.output;
     fs::create_directories(dir);
+    // An extension: the shorter run's summary.json is kept under its strain's name, so that the
+    // folder (case.toml of the longer run, its checkpoint) reads as partial, not done, until the
+    // longer run writes its own summary: a failed or interrupted extension is retried.
+    if (states[i] == RunState::Extend && fs::is_regular_file(dir / "summary.json")) {
+      const nlohmann::json old = read_summary(dir);
+      const std::string name = old.is_object() && old.contains("strain") && old["strain"].is_number()
+                                   ? fmt::format("summary_strain_{:.3g}.json", old["strain"].get<double>())
+                                   : std::string("summary_before_extension.json");
+      std::error_code ec;
+      fs::rename(dir / "summary.json", dir / name, ec);
+      if (ec) fs::remove(dir / "summary.json", ec);
+      append(dir / "sweep.log", fmt::format("{} extend: the shorter run's summary.json is now {}\n", now_text(), name));
+    }
     const fs::path case_file = dir / "case.toml";
     write_file_atomically(case_file, to_toml(r.c));
     std::vector<std::string> argv = {o.exe.string(), "run", case_file.string(), "--out", dir.string(),

@@ -96,13 +96,15 @@ Hdf5File open_run_checkpoint(const std::filesystem::path& file, const Case& c, s
   std::vector<std::string> may_differ = kRestartMayDiffer;
   if (moves_averaging_window(info.case_toml, c)) {
     // Samples already averaged cannot be taken out again, so the window may only move to where
-    // none of its samples has been taken: the checkpoint's strain or later (round-off allowed).
-    if (c.run.average_from < info.strain * (1 - 1e-12))
+    // none of its samples has been taken: the checkpoint's strain or later. The checkpoint of a
+    // run that ended at strain S lies a fraction of a step past S (whole steps of dt), so
+    // 1e-6 S below it counts as "at" it.
+    if (c.run.average_from < info.strain * (1 - 1e-6))
       throw InputError("run.average_from", fmt::format("{:g}", c.run.average_from),
-                       fmt::format("the checkpoint {} is at strain {:.6g} and averaged from run.average_from = {}; "
+                       fmt::format("the checkpoint {} is at strain {:.10g} and averaged from run.average_from = {}; "
                                    "a restart may move the averaging window only to start at or after the "
                                    "checkpoint (the window then starts afresh): expected run.average_from = {} or "
-                                   ">= {:.6g}",
+                                   ">= {:.10g}",
                                    file.string(), info.strain, flatten(info.case_toml)["run.average_from"],
                                    flatten(info.case_toml)["run.average_from"], info.strain));
     may_differ.push_back("run.average_from");
