@@ -74,9 +74,15 @@ TEST(BenchSystems, LubricationCutoffsMatchTheLammpsTwin) {
   EXPECT_NO_THROW(bench::suspension_case(0.005));
   EXPECT_NO_THROW(bench::suspension_case(0.05));
   const auto all = bench::standard_systems();
-  ASSERT_EQ(all.size(), 5u);
-  EXPECT_TRUE(all.back().available);  // cfd-dem: the resolved model
-  EXPECT_EQ(all.back().c.fluid.model, "resolved");
+  ASSERT_EQ(all.size(), 6u);
+  for (std::size_t k : {all.size() - 2, all.size() - 1}) {  // cfd-dem, cfd-dem-table1: the resolved model
+    EXPECT_TRUE(all[k].available);
+    EXPECT_EQ(all[k].c.fluid.model, "resolved");
+  }
+  // The whole Table I cell (examples/paper/table1.toml): 0.23 x 0.23 x 1 mm, 7 x 7 x 33 cells.
+  EXPECT_EQ(all.back().name, "cfd-dem-table1");
+  EXPECT_DOUBLE_EQ(all.back().c.domain.size.z, 1e-3);
+  EXPECT_EQ(all.back().c.domain.cells[2], 33);
 }
 
 TEST(BenchCommand, JsonHasTheRequiredKeys) {

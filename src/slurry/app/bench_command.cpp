@@ -259,8 +259,12 @@ void print_text(const BenchResult& r) {
 }
 
 std::vector<bench::BenchSystem> select(const std::vector<bench::BenchSystem>& all, const std::vector<std::string>& names) {
-  if (names.empty()) return all;
   std::vector<bench::BenchSystem> out;
+  if (names.empty()) {
+    for (const auto& s : all)
+      if (!s.only_when_named) out.push_back(s);
+    return out;
+  }
   for (const auto& n : names) {
     bool found = false;
     for (const auto& s : all)
@@ -284,8 +288,8 @@ void add_bench_command(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
   auto* cmd = app.add_subcommand("bench", "throughput (particle-steps per second) of the standard benchmark systems");
   cmd->add_option("names", o->names,
-                  "systems to run: granular, suspension-le, suspension-d0.05, suspension-d0.005 (or suspension), cfd-dem "
-                  "(default: all)");
+                  "systems to run: granular, suspension-le, suspension-d0.05, suspension-d0.005 (or suspension), cfd-dem, cfd-dem-table1 "
+                  "(default: all but cfd-dem-table1)");
   cmd->add_flag("--quick", o->quick, "short schedules (the whole set in under a minute on 2 cores)");
   cmd->add_flag("--json", o->json, "machine-readable output (one object per system in a list, or one object)");
   cmd->add_option("--threads", o->threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")

@@ -116,6 +116,16 @@ std::vector<BenchSystem> standard_systems(std::size_t n) {
   validate_case(cfd);
   v.push_back({"cfd-dem", "resolved CFD-DEM on a reduced Table I cell (0.23 x 0.23 x 0.25 mm, 7 x 7 x 8 cells)", true,
                "", cfd, {2000, 2000}, {100, 200}});
+  // The whole Table I cell (examples/paper/table1.toml: 0.23 x 0.23 x 1 mm, 7 x 7 x 33 cells,
+  // ~37,900 particles): issue 8's strong-scaling system (`mpirun -np 2 slurry bench
+  // cfd-dem-table1`). Only when named: its packing takes 10-30 s, longer than its timed steps.
+  Case table1 = cfd;
+  table1.run.name = "cfd-dem-table1";
+  table1.domain.size = {0.23e-3, 0.23e-3, 1e-3};
+  table1.domain.cells = {7, 7, 33};
+  validate_case(table1);
+  v.push_back({"cfd-dem-table1", "resolved CFD-DEM on the whole Table I cell (0.23 x 0.23 x 1 mm, 7 x 7 x 33 cells)",
+               true, "", table1, {200, 1000}, {20, 50}, false, true});
   return v;
 }
 

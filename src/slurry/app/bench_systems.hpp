@@ -32,6 +32,9 @@ struct BenchSystem {
   // Start every particle on the affine shear profile u_x = gamma-dot z (dry granular: there is
   // no fluid to set it, and a packing at rest between walls it does not touch would never move).
   bool affine_start = false;
+  // Run only when named (`slurry bench NAME`), not in the default set: its packing alone takes
+  // longer than the rest of --quick.
+  bool only_when_named = false;
 };
 
 // Side of the cube that holds n bidisperse Table I particles (equal volumes) at phi = 0.55.
