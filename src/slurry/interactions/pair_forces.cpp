@@ -50,7 +50,8 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   const Vec3* const flow_w = flow.flow_rotation;
   // The pairs' squared reach, once per neighbour rebuild (NeighborList::reach2): the same
   // product (a_r + a_s + reach) * (a_r + a_s + reach) that the loop compared against before.
-  if (list.reach2.size() != list.partner.size()) {
+  const bool rebuilt = list.reach2.size() != list.partner.size();
+  if (rebuilt) {
     list.reach2.resize(list.partner.size());
     for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
       for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
@@ -59,21 +60,36 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         list.reach2[q] = reach_dist * reach_dist;
       }
   }
+  if (rebuilt) buf.team = 0;  // the split (below) is the list's
 #pragma omp parallel if (n >= kParallelThreshold)
   {
     const int t = omp_get_thread_num();
     const int team = omp_get_num_threads();
-    // One thread sums straight into p.f / p.t (same order of additions, so the same bits as via a
-    // buffer); a team sums into per-thread buffers (the half list writes to both particles of a
-    // pair) that are added up after the loop.
+    // One thread walks every row and sums straight into p.f / p.t. A team splits the rows into
+    // static blocks (ForceBuffers): each thread sums its own particles' forces into p.f / p.t
+    // and a partner in another block into its foreign buffer (`slot`), added after the loop.
     const bool direct = team == 1;
-    double* __restrict fx = direct ? p.fx.data() : buf.of(t, 0);
-    double* __restrict fy = direct ? p.fy.data() : buf.of(t, 1);
-    double* __restrict fz = direct ? p.fz.data() : buf.of(t, 2);
-    double* __restrict tx = direct ? p.tx.data() : buf.of(t, 3);
-    double* __restrict ty = direct ? p.ty.data() : buf.of(t, 4);
-    double* __restrict tz = direct ? p.tz.data() : buf.of(t, 5);
-    for (double* a : {fx, fy, fz, tx, ty, tz}) std::fill(a, a + n, 0.0);
+    if (!direct) {
+      const bool stale = !buf.fits(team, n, list.partner.size());
+#pragma omp barrier
+      if (stale) {
+#pragma omp single
+        buf.build(team, list.first, list.partner);
+      }
+    }
+    const std::size_t row_lo = direct ? 0 : buf.row_begin[t];
+    const std::size_t row_hi = direct ? n : buf.row_begin[t + 1];
+    const std::int32_t* __restrict slot = direct ? nullptr : buf.slot.data();
+    double* __restrict ff = direct ? nullptr : buf.f[t].data();
+    if (!direct) std::fill(buf.f[t].begin(), buf.f[t].end(), 0.0);
+    double* __restrict fx = p.fx.data();
+    double* __restrict fy = p.fy.data();
+    double* __restrict fz = p.fz.data();
+    double* __restrict tx = p.tx.data();
+    double* __restrict ty = p.ty.data();
+    double* __restrict tz = p.tz.data();
+    // This thread's rows are its to zero: nobody else writes them before the loop's end.
+    for (double* a : {fx, fy, fz, tx, ty, tz}) std::fill(a + row_lo, a + row_hi, 0.0);
     // Raw, non-aliasing pointers for the loop: through the vectors, every store to a force array
     // could (for the compiler) change the vectors' own data pointers, which it would then reload
     // for every partner. Likewise a local copy of the box.
@@ -103,8 +119,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         kTally && local.separation_range > 0 ? PairTally::kSeparationBins / local.separation_range : 0.0;
     const int nbins = kTally ? local.bins : 0;
     const double Lz = box.L.z;
-#pragma omp for schedule(dynamic, 256)
-    for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = row_lo; i < row_hi; ++i) {
       const Vec3 xr{px[i], py[i], pz[i]};
       // Most listed pairs are out of reach (granular: 96%; the skin is wider than every cut-off),
       // and most particles of a dry packing have no pair in reach at all: the particle's own
@@ -234,6 +249,16 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         }
         fr_sum += f;
         tr_sum += torque_r;
+        if (slot && slot[q] >= 0) {  // a partner of another thread's block
+          double* b = ff + 6 * static_cast<std::size_t>(slot[q]);
+          b[0] -= f.x;
+          b[1] -= f.y;
+          b[2] -= f.z;
+          b[3] += torque_s.x;
+          b[4] += torque_s.y;
+          b[5] += torque_s.z;
+          continue;
+        }
         fx[j] -= f.x;
         fy[j] -= f.y;
         fz[j] -= f.z;
@@ -250,24 +275,32 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
       tz[i] += tr_sum.z;
     }
     if constexpr (kTally) {
-#pragma omp critical(slurry_pair_tally)
-      *tally += local;
+      // In thread order, so that a team's sums are the same every run.
+      for (int u = 0; u < team; ++u) {
+        if (u == t) *tally += local;
+#pragma omp barrier
+      }
     }
-    // The thread buffers' sum is the particles' force and torque (implicit barrier after the
-    // loop above): stored, so that no separate pass zeroes p.f / p.t every step. (`direct` is
-    // the same for the whole team, so every thread meets the same worksharing loops.)
+    // The other threads' shares of this block's particles, in thread order. (`direct` is the
+    // same for the whole team, so every thread meets the same barriers.)
     if (!direct) {
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
-        double s[6] = {0, 0, 0, 0, 0, 0};
-        for (int th = 0; th < team; ++th)
-          for (int c = 0; c < 6; ++c) s[c] += buf.of(th, c)[i];
-        p.fx[i] = s[0];
-        p.fy[i] = s[1];
-        p.fz[i] = s[2];
-        p.tx[i] = s[3];
-        p.ty[i] = s[4];
-        p.tz[i] = s[5];
+#pragma omp barrier
+      for (int u = 0; u < team; ++u) {
+        if (u == t) continue;
+        const std::vector<std::uint32_t>& js = buf.foreign[u];
+        const double* b = buf.f[u].data();
+        const auto k0 = std::lower_bound(js.begin(), js.end(), static_cast<std::uint32_t>(row_lo)) - js.begin();
+        const auto k1 = std::lower_bound(js.begin(), js.end(), static_cast<std::uint32_t>(row_hi)) - js.begin();
+        for (auto k = k0; k < k1; ++k) {
+          const std::uint32_t j = js[k];
+          const double* s6 = b + 6 * k;
+          p.fx[j] += s6[0];
+          p.fy[j] += s6[1];
+          p.fz[j] += s6[2];
+          p.tx[j] += s6[3];
+          p.ty[j] += s6[4];
+          p.tz[j] += s6[5];
+        }
       }
     }
   }
@@ -278,9 +311,6 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
 
 void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                      const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally) {
-  // With one thread the pass writes into p.f / p.t directly: no buffers (6 doubles per particle).
-  if (omp_get_max_threads() > 1 && (buffers.n != p.size() || buffers.threads != omp_get_max_threads()))
-    buffers.resize(omp_get_max_threads(), p.size());
   if (tally) pair_pass<true>(p, list, model, box, flow, dt, buffers, tally);
   else pair_pass<false>(p, list, model, box, flow, dt, buffers, nullptr);
 }

@@ -1,0 +1,99 @@
+// The threaded pair pass (interactions/force_buffers.hpp): a team splits the pair list into
+// static blocks, writes its own particles' forces directly and a partner of another block
+// through a small buffer. Checked against the one-thread pass (the same forces to round-off),
+// and for reproducibility (a team of the same size gives the same bits every time, which the
+// restart guarantee "bit-identical with the same thread count" needs).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "slurry/app/bench_systems.hpp"
+#include "slurry/sim/simulation.hpp"
+
+using namespace slurry;
+
+namespace {
+
+struct State {
+  std::vector<double> x, f, t;  // positions after the steps; forces and torques of the last step
+  double shear_stress = 0;      // pair virial sigma_zx of a sampled step (all contributions)
+  double contacts = 0;
+};
+
+// `steps` steps of `c` from `pk` with `threads` threads, the last one sampled.
+State run(const Case& c, const Packing& pk, int threads, int steps) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Simulation sim(c, pk);
+  for (int k = 1; k < steps; ++k) sim.step();
+  const StressSample s = sim.step_sampled();
+  omp_set_num_threads(before);
+  State out;
+  const ParticleSet& p = sim.particles();
+  for (std::size_t i = 0; i < p.owned(); ++i) {
+    out.x.insert(out.x.end(), {p.x[i], p.y[i], p.z[i]});
+    out.f.insert(out.f.end(), {p.fx[i], p.fy[i], p.fz[i]});
+    out.t.insert(out.t.end(), {p.tx[i], p.ty[i], p.tz[i]});
+  }
+  out.shear_stress = s.shear(kContact) + s.shear(kLubrication) + s.shear(kRepulsion);
+  out.contacts = s.contacts_per_particle;
+  return out;
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0;
+  for (double a : v) m = std::max(m, std::abs(a));
+  return m;
+}
+
+// Largest |a - b| relative to the largest |a|.
+double worst(const std::vector<double>& a, const std::vector<double>& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double d = 0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) d = std::max(d, std::abs(a[i] - b[i]));
+  return d / std::max(1e-300, max_abs(a));
+}
+
+void check_threads(const Case& c) {
+  Packing pk = Simulation::make_packing(c);
+  // Moved 1% closer together (z about the middle, x, y about the origin, wrapped by the first
+  // rebuild), so that the first steps have pairs in contact (a fresh packing has none) and every
+  // contribution is summed.
+  for (Vec3& x : pk.position) x = {0.99 * x.x, 0.99 * x.y, 0.5 * c.domain.size.z + 0.99 * (x.z - 0.5 * c.domain.size.z)};
+  ASSERT_GE(pk.position.size(), 2048u);  // above kParallelThreshold: the team really splits the list
+  constexpr int kSteps = 20;
+  const State one = run(c, pk, 1, kSteps);
+  ASSERT_GT(one.contacts, 0.1);  // pairs in contact (and lubricated, for the suspension) to sum
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    const State a = run(c, pk, threads, kSteps), b = run(c, pk, threads, kSteps);
+    // The same team size: the same bits.
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.f, b.f);
+    EXPECT_EQ(a.t, b.t);
+    EXPECT_EQ(a.shear_stress, b.shear_stress);
+    // Against one thread: the sums only in another order (a few steps do not amplify that).
+    EXPECT_LT(worst(one.f, a.f), 1e-10);
+    EXPECT_LT(worst(one.t, a.t), 1e-10);
+    EXPECT_LT(worst(one.x, a.x), 1e-14);
+    EXPECT_NEAR(a.shear_stress, one.shear_stress, 1e-10 * std::abs(one.shear_stress));
+    EXPECT_EQ(a.contacts, one.contacts);
+  }
+}
+
+}  // namespace
+
+// Walls: the blocks' borders cut the cell-sorted list once (z-sorted rows).
+TEST(ThreadedPairPass, GranularMatchesOneThreadAndIsReproducible) {
+  Case c = bench::granular_case(2500);
+  check_threads(c);
+}
+
+// Lees-Edwards: partners across the periodic sheared face lie in the farthest block.
+TEST(ThreadedPairPass, LubricatedLeesEdwardsMatchesOneThreadAndIsReproducible) {
+  Case c = bench::suspension_le_case(2500);
+  check_threads(c);
+}
