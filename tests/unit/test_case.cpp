@@ -71,6 +71,32 @@ TEST(CaseFile, ResolvedFluidIsTheDefaultAndLeesEdwardsNamesTheFix) {
   EXPECT_NO_THROW(apply_overrides(Case{}, {"domain.boundary=lees-edwards", "fluid.model=prescribed"}));
 }
 
+// fluid.drag: Di Felice's by default (results unchanged), "stokes" for the prescribed flow only;
+// a bad value names the key, the value and the allowed ones.
+TEST(CaseFile, DragLawOfThePrescribedFlow) {
+  EXPECT_EQ(Case{}.fluid.drag, "di-felice");
+  EXPECT_EQ(default_case().fluid.drag, "di-felice");
+  const Case c = apply_overrides(Case{}, {"fluid.model=prescribed", "fluid.drag=stokes"});
+  EXPECT_EQ(c.fluid.drag, "stokes");
+  EXPECT_NE(to_toml(c).find("drag = \"stokes\""), std::string::npos);
+  try {
+    apply_overrides(Case{}, {"fluid.model=prescribed", "fluid.drag=stoke"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "fluid.drag");
+    EXPECT_EQ(e.value(), "\"stoke\"");
+    EXPECT_NE(std::string(e.what()).find("\"di-felice\", \"stokes\""), std::string::npos) << e.what();
+  }
+  try {
+    apply_overrides(Case{}, {"fluid.model=resolved", "fluid.drag=stokes"});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key(), "fluid.drag");
+    EXPECT_NE(std::string(e.what()).find("fluid.model = \"prescribed\""), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(apply_overrides(Case{}, {"fluid.model=resolved", "fluid.drag=di-felice"}));
+}
+
 namespace {
 
 using test::Outcome;

@@ -145,6 +145,20 @@ TEST(CheckpointState, CaseDifferencesNameTheKeys) {
   EXPECT_TRUE(case_differences(a, a, {}).empty());
 }
 
+// A checkpoint written before a key existed (fluid.drag) lacks it: at its default the case is
+// the same (a run can be continued with a newer slurry), at another value it differs.
+TEST(CheckpointState, KeyNewerThanTheCheckpointCountsAtItsDefault) {
+  std::string old = to_toml(tiny_case());
+  const std::string line = "drag = \"di-felice\"\n";
+  const auto at = old.find(line);
+  ASSERT_NE(at, std::string::npos) << old;
+  old.erase(at, line.size());
+  EXPECT_TRUE(case_differences(old, to_toml(tiny_case()), kRestartMayDiffer).empty());
+  const auto d = case_differences(old, to_toml(tiny_case({"fluid.drag=stokes"})), kRestartMayDiffer);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_NE(d[0].find("fluid.drag"), std::string::npos) << d[0];
+}
+
 // A failing write (here: the contents throw half-way) leaves the good checkpoint as it was and
 // no temporary file; an unwritable place throws and creates nothing.
 TEST(CheckpointFile, FailedWriteNeverReplacesAGoodCheckpoint) {

@@ -10,9 +10,11 @@
 #include <random>
 #include <vector>
 
+#include "slurry/core/error.hpp"
 #include "slurry/coupling/drag.hpp"
 #include "slurry/coupling/fluid_particle_coupling.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
+#include "slurry/coupling/prescribed_flow.hpp"
 #include "slurry/coupling/void_fraction.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/particles/integrator.hpp"
@@ -552,6 +554,63 @@ TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {
   const Vec3 f_expected = beta * (fluid.velocity_at(p.position(0)) - p.velocity(0));
   const Vec3 f = c.add_to_particles(p, fluid, false);
   EXPECT_LT(norm(f - f_expected), 1e-14 * norm(f_expected));
+}
+
+// --- prescribed flow: the drag law (fluid.drag) ----------------------------------------------
+
+TEST(PrescribedFlowDrag, StokesIsSixPiEtaATimesTheSlipFromTheShearFlow) {
+  // Lees-Edwards frame (z0 = Lz/2): u(z) = gamma-dot (z - z0) e_x. Two species, particles below,
+  // at and above z0, each with its own velocity: f = 6 pi eta a (u(z) - v), bit for bit, with no
+  // void-fraction factor (phi = 0.55 here) and whatever the slip.
+  const double rate = 500, z0 = 88.7e-6, eta = 1.3e-3;
+  const PrescribedShearFlow flow(rate, z0, 0.55, 1e3, eta, {0, 0, 0}, 1e3, DragLaw::Stokes);
+  ASSERT_EQ(flow.drag_law(), DragLaw::Stokes);
+  ParticleSet p = make_particles({{10e-6, 20e-6, 5e-6}, {50e-6, 60e-6, z0}, {90e-6, 100e-6, 170e-6}},
+                                 {5e-6, 7e-6, 5e-6});
+  p.set_velocity(0, {-0.03, 0.002, -0.001});
+  p.set_velocity(1, {0.0, 0.0, 0.0});
+  p.set_velocity(2, {0.2, -0.01, 0.5});
+  std::vector<double> beta;
+  flow.update_drag_coefficients(p, beta);
+  ASSERT_EQ(beta.size(), 3u);
+  std::vector<Vec3> expected;
+  for (std::size_t r = 0; r < 3; ++r) {
+    const double b = 6.0 * M_PI * eta * p.radius[r];
+    EXPECT_EQ(beta[r], b) << r;
+    EXPECT_EQ(beta[r], stokes_beta(p.radius[r], eta)) << r;
+    const double u = rate * (p.z[r] - z0);
+    expected.push_back({b * (u - p.vx[r]), b * (0.0 - p.vy[r]), b * (0.0 - p.vz[r])});
+  }
+  const Vec3 total = flow.add_forces(p, beta);
+  Vec3 sum{0, 0, 0};
+  for (std::size_t r = 0; r < 3; ++r) {
+    EXPECT_EQ(p.fx[r], expected[r].x) << r;
+    EXPECT_EQ(p.fy[r], expected[r].y) << r;
+    EXPECT_EQ(p.fz[r], expected[r].z) << r;
+    sum = sum + expected[r];
+  }
+  EXPECT_LT(norm(total - sum), 1e-15 * norm(sum));
+  EXPECT_EQ(drag_law_from_name("stokes"), DragLaw::Stokes);
+  EXPECT_EQ(drag_law_from_name("di-felice"), DragLaw::DiFelice);
+  EXPECT_THROW(drag_law_from_name("stoke"), InputError);
+}
+
+TEST(PrescribedFlowDrag, DiFeliceIsTheDefaultAndUnchanged) {
+  // Without a drag law the flow is Di Felice's at the box's mean eps, from each particle's slip.
+  const double rate = 500, eta = 1e-3, phi = 0.55;
+  const PrescribedShearFlow flow(rate, 0.0, phi, 1e3, eta, {0, 0, 0}, 1e3);
+  EXPECT_EQ(flow.drag_law(), DragLaw::DiFelice);
+  ParticleSet p = make_particles({{10e-6, 20e-6, 30e-6}, {50e-6, 60e-6, 70e-6}}, {5e-6, 7e-6});
+  p.set_velocity(0, {0.001, 0.002, -0.001});
+  p.set_velocity(1, {0.05, 0.0, 0.0});
+  std::vector<double> beta;
+  flow.update_drag_coefficients(p, beta);
+  for (std::size_t r = 0; r < 2; ++r) {
+    const Vec3 slip{rate * p.z[r] - p.vx[r], -p.vy[r], -p.vz[r]};
+    EXPECT_EQ(beta[r], di_felice_beta(p.radius[r], norm(slip), 1 - phi, 1e3, eta)) << r;
+    // About 20x Stokes at phi = 0.55 (eps^-2.7 = 8.6 at zero slip, more at finite Re).
+    EXPECT_GT(beta[r] / stokes_beta(p.radius[r], eta), 8.0) << r;
+  }
 }
 
 // --- buoyancy and rotation ------------------------------------------------------------------

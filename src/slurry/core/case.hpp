@@ -36,6 +36,9 @@ struct Case {
     // Distributed runs: the resolved grid whole on every rank ("whole"), cut into z-slabs
     // ("z-slabs"), or "auto" (z-slabs from kAutoPartitionCellsPerRank cells per rank; docs/mpi.md).
     std::string partition = "auto";
+    // Drag law of the prescribed flow: "di-felice" (Eqs. 20-23, the paper's) or "stokes"
+    // (beta = 6 pi eta a per particle, no void-fraction factor: the drag of the LAMMPS twin).
+    std::string drag = "di-felice";
     double viscosity = 1e-3;
     double density = 1e3;
     double time_step = 1e-7;

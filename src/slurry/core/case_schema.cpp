@@ -216,6 +216,14 @@ const std::vector<Param>& schema() {
                    c.fluid.partition = read_string(n, k, {"auto", "whole", "z-slabs"});
                  },
                  [](const Case& c) { return quote(c.fluid.partition); }});
+    p.push_back({"fluid", "drag", "", "\"di-felice\" or \"stokes\"",
+                 "drag law of the prescribed flow: Di Felice's hindered drag (Eqs. 20-23, the paper's), or Stokes' "
+                 "6 pi eta_e a (u(z) - v) per particle without a void-fraction factor (for comparisons; not with "
+                 "fluid.model = \"resolved\")",
+                 [](Case& c, const toml::node& n, const std::string& k) {
+                   c.fluid.drag = read_string(n, k, {"di-felice", "stokes"});
+                 },
+                 [](const Case& c) { return quote(c.fluid.drag); }});
     p.push_back(NUM("fluid", "viscosity", Viscosity, "> 0", "ambient fluid viscosity eta_e", fluid.viscosity));
     p.push_back(NUM("fluid", "density", Density, "> 0", "fluid density rho_e", fluid.density));
     p.push_back(NUM("fluid", "time_step", Time, "> 0, >= particles.time_step", "CFD time step dt_CFD (coupling interval = dt_CFD/dt_DEM)", fluid.time_step));

@@ -61,6 +61,11 @@ void validate_case(const Case& c) {
   require(!(c.lees_edwards() && f.model == "resolved"), "fluid.model", "\"resolved\"",
           "the resolved fluid is driven by the moving wall, so it needs domain.boundary = \"walls\"; "
           "with domain.boundary = \"lees-edwards\" set fluid.model = \"prescribed\" (or \"none\")");
+  // The resolved fluid couples through Di Felice's drag per cell (Eq. 18 with Eqs. 20-23); the
+  // Stokes law is a prescribed-flow option for comparisons with codes that have no hindrance.
+  require(!(f.model == "resolved" && f.drag != "di-felice"), "fluid.drag", "\"" + f.drag + "\"",
+          "the resolved fluid (fluid.model = \"resolved\") uses Di Felice's drag: expected \"di-felice\" there; "
+          "fluid.drag = \"stokes\" needs fluid.model = \"prescribed\"");
 
   const auto& p = c.particles;
   require(std::isfinite(p.volume_fraction) && p.volume_fraction > 0 && p.volume_fraction < 0.74,

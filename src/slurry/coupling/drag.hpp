@@ -1,4 +1,6 @@
 #pragma once
+// Drag coefficients beta (kg/s) of one particle, f = beta (u_e - u_p) (Eq. 18).
+//
 // Di Felice's drag coefficient, Eqs. (20)-(23), written so that it is finite at zero slip.
 // beta = (pi a^2) (1/2) rho |w| C_D(Re) eps^(2-chi), Re = eps rho |w| 2a / eta,
 // C_D = (0.63 + 4.8/sqrt(Re))^2, chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2).
@@ -23,5 +25,11 @@ inline double di_felice_beta(double a, double slip, double eps, double fluid_den
   const double w_cd = 0.63 * 0.63 * slip + 2.0 * 0.63 * 4.8 * w_over_sqrt_re + 4.8 * 4.8 * w_over_re;
   return M_PI * a * a * 0.5 * fluid_density * w_cd * std::pow(eps, 2.0 - di_felice_chi(reynolds));
 }
+
+// Stokes' drag of an isolated sphere, beta = 6 pi eta a: no void-fraction factor, no inertia
+// (fluid.drag = "stokes", a prescribed-flow option for comparisons with codes whose drag is this
+// law, e.g. LAMMPS' fix langevin at zero temperature; Di Felice's beta tends to 0.96 of it times
+// eps^-2.7 at zero slip: 8.3x it at phi = 0.55).
+inline double stokes_beta(double a, double viscosity) { return 6.0 * M_PI * viscosity * a; }
 
 }  // namespace slurry

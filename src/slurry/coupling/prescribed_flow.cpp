@@ -3,13 +3,26 @@
 
 #include <cmath>
 
+#include "slurry/core/error.hpp"
 #include "slurry/coupling/drag.hpp"
 
 namespace slurry {
 
+DragLaw drag_law_from_name(const std::string& name) {
+  if (name == "di-felice") return DragLaw::DiFelice;
+  if (name == "stokes") return DragLaw::Stokes;
+  throw InputError("fluid.drag", "\"" + name + "\"", "expected one of \"di-felice\", \"stokes\"");
+}
+
 void PrescribedShearFlow::update_drag_coefficients(const ParticleSet& p, std::vector<double>& beta) const {
   const std::size_t n = p.owned();
   beta.resize(n);
+  if (drag_ == DragLaw::Stokes) {
+    // Independent of the slip: the same every coupling, recomputed only because the particles
+    // are re-sorted and migrate between couplings.
+    for (std::size_t i = 0; i < n; ++i) beta[i] = stokes_beta(p.radius[i], eta_);
+    return;
+  }
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 slip{velocity_x(p.z[i]) - p.vx[i], -p.vy[i], -p.vz[i]};

@@ -44,8 +44,15 @@ std::vector<std::string> case_differences(const std::string& checkpoint_toml, co
     if (it == b.end()) diff.push_back(fmt::format("{} = {} in the checkpoint, not set here", k, v));
     else if (it->second != v) diff.push_back(fmt::format("{} = {} in the checkpoint, {} here", k, v, it->second));
   }
-  for (const auto& [k, v] : b)
-    if (!skip(k) && !a.count(k)) diff.push_back(fmt::format("{} not set in the checkpoint, {} here", k, v));
+  // A key that slurry gained after the checkpoint was written (e.g. fluid.drag) is absent from
+  // its case; at its built-in default it describes what that run did, so it is no difference.
+  const auto defaults = flatten(to_toml(Case{}));
+  for (const auto& [k, v] : b) {
+    if (skip(k) || a.count(k)) continue;
+    const auto d = defaults.find(k);
+    if (d != defaults.end() && d->second == v) continue;
+    diff.push_back(fmt::format("{} not set in the checkpoint, {} here", k, v));
+  }
   return diff;
 }
 

@@ -130,7 +130,7 @@ Simulation::Simulation(const Case& c, const Packing& packing, const Comm& comm) 
   // fluid.model = "none" (dry granular): no drag, no fluid stress, no ambient flow.
   has_fluid_ = c.fluid.model != "none";
   flow_ = PrescribedShearFlow(has_fluid_ ? shear_rate_ : 0.0, z0, c.particles.volume_fraction, c.fluid.density,
-                              c.fluid.viscosity, c.fluid.gravity, c.particles.density);
+                              c.fluid.viscosity, c.fluid.gravity, c.particles.density, drag_law_from_name(c.fluid.drag));
   for (std::size_t i = 0; i < n; ++i) {
     const int s = packing.species[i];
     const Species& sp = model_.species[s];
