@@ -3,10 +3,13 @@
 // benchmarks measure; tests don't time).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <sys/wait.h>
@@ -74,9 +77,30 @@ TEST(BenchSystems, LubricationCutoffsMatchTheLammpsTwin) {
   EXPECT_NO_THROW(bench::suspension_case(0.005));
   EXPECT_NO_THROW(bench::suspension_case(0.05));
   const auto all = bench::standard_systems();
-  ASSERT_EQ(all.size(), 5u);
+  ASSERT_EQ(all.size(), 6u);
   EXPECT_TRUE(all.back().available);  // cfd-dem: the resolved model
   EXPECT_EQ(all.back().c.fluid.model, "resolved");
+}
+
+TEST(BenchSystems, StokesTwinIsSuspensionLeWithoutLubricationAndWithStokesDrag) {
+  const Case le = bench::suspension_le_case(), st = bench::suspension_le_stokes_case();
+  EXPECT_EQ(st.fluid.drag, "stokes");
+  EXPECT_EQ(le.fluid.drag, "di-felice");
+  EXPECT_FALSE(st.lubrication.enabled);
+  // Otherwise the same case: the same particles, box, flow and contact model.
+  Case same = st;
+  same.run.name = le.run.name;
+  same.fluid.drag = le.fluid.drag;
+  same.lubrication.enabled = true;
+  EXPECT_EQ(to_toml(same), to_toml(le));
+  const auto all = bench::standard_systems();
+  const auto it = std::find_if(all.begin(), all.end(), [](const auto& s) { return s.name == "suspension-le-stokes"; });
+  ASSERT_NE(it, all.end());
+  const auto ref = std::find_if(all.begin(), all.end(), [](const auto& s) { return s.name == "suspension-le"; });
+  EXPECT_EQ(it->full.pre_steps, ref->full.pre_steps);
+  EXPECT_EQ(it->full.steps, ref->full.steps);
+  EXPECT_EQ(it->quick.pre_steps, ref->quick.pre_steps);
+  EXPECT_EQ(it->quick.steps, ref->quick.steps);
 }
 
 TEST(BenchCommand, JsonHasTheRequiredKeys) {
@@ -127,5 +151,58 @@ TEST(BenchCommand, WritesTheLammpsDataFile) {
   fs::path vars = data;
   vars += ".vars";
   EXPECT_TRUE(fs::exists(vars));
+  fs::remove_all(dir);
+}
+
+// The Stokes twin's variables: fix langevin's damp = m/(6 pi eta a) of species 1 and the scale
+// of species 2 (damp_2/damp_1, = (7/5)^2 for equal densities); Lees-Edwards velocities in LAMMPS'
+// frame, gamma-dot (z - zlo).
+TEST(BenchCommand, WritesTheStokesTwinsVariables) {
+  const fs::path dir = fs::temp_directory_path() / "slurry_test_bench_stokes";
+  fs::create_directories(dir);
+  const fs::path data = dir / "suspension-le-stokes.data";
+  ASSERT_EQ(run_binary("bench suspension-le-stokes --write-lammps " + data.string()).status, 0);
+  fs::path vars = data;
+  vars += ".vars";
+  std::ifstream in(vars);
+  std::map<std::string, double> v;
+  std::string word, name, equal;
+  double value;
+  while (in >> word) {
+    if (word != "variable") {
+      in.ignore(1 << 20, '\n');
+      continue;
+    }
+    in >> name >> equal >> value;
+    v[name] = value;
+  }
+  const Case c = bench::suspension_le_stokes_case();
+  const InteractionModel m = make_interaction_model(c);
+  for (int s = 0; s < 2; ++s)
+    EXPECT_NEAR(v.at("stokes_damp_" + std::to_string(s + 1)),
+                m.species[s].mass / (6 * M_PI * c.fluid.viscosity * m.species[s].radius),
+                1e-12 * v.at("stokes_damp_1"));
+  EXPECT_DOUBLE_EQ(v.at("stokes_scale_1"), 1.0);
+  EXPECT_NEAR(v.at("stokes_scale_2"), 1.96, 1e-12);
+  // Velocities: every particle on gamma-dot (z - zlo) (the box is centred on 0).
+  std::ifstream d(data);
+  std::string line;
+  std::map<long, double> z, vx;
+  int section = 0;
+  while (std::getline(d, line)) {
+    if (line.rfind("Atoms", 0) == 0) section = 1;
+    else if (line.rfind("Velocities", 0) == 0) section = 2;
+    else if (!line.empty() && section > 0) {
+      std::istringstream ls(line);
+      long id;
+      double a, b, cc, x, y, zz;
+      if (section == 1 && ls >> id >> a >> b >> cc >> x >> y >> zz) z[id] = zz;
+      if (section == 2 && ls >> id >> x) vx[id] = x;
+    }
+  }
+  ASSERT_EQ(z.size(), 4000u);
+  ASSERT_EQ(vx.size(), 4000u);
+  const double L = c.domain.size.z, rate = c.nominal_shear_rate();
+  for (const auto& [id, zz] : z) ASSERT_NEAR(vx[id], rate * (zz + 0.5 * L), 1e-12 * rate * L) << id;
   fs::remove_all(dir);
 }

@@ -284,7 +284,7 @@ void add_bench_command(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
   auto* cmd = app.add_subcommand("bench", "throughput (particle-steps per second) of the standard benchmark systems");
   cmd->add_option("names", o->names,
-                  "systems to run: granular, suspension-le, suspension-d0.05, suspension-d0.005 (or suspension), cfd-dem "
+                  "systems to run: granular, suspension-le, suspension-le-stokes, suspension-d0.05, suspension-d0.005 (or suspension), cfd-dem "
                   "(default: all)");
   cmd->add_flag("--quick", o->quick, "short schedules (the whole set in under a minute on 2 cores)");
   cmd->add_flag("--json", o->json, "machine-readable output (one object per system in a list, or one object)");

@@ -76,6 +76,15 @@ Case suspension_le_case(std::size_t n_particles) {
   return c;
 }
 
+Case suspension_le_stokes_case(std::size_t n_particles) {
+  Case c = suspension_le_case(n_particles);
+  c.run.name = "suspension-le-stokes";
+  c.lubrication.enabled = false;
+  c.fluid.drag = "stokes";  // 6 pi eta a (u(z) - v): the twin's fix langevin at T = 0 with temp/deform
+  validate_case(c);
+  return c;
+}
+
 Case suspension_case(double debye_over_a, std::size_t n_particles) {
   Case c = base_case(n_particles);
   c.run.name = fmt::format("suspension-d{:g}", debye_over_a);
@@ -97,6 +106,10 @@ std::vector<BenchSystem> standard_systems(std::size_t n) {
   v.push_back({"suspension-le",
                "Lees-Edwards box: contact + friction + lubrication (gaps 0.01..0.25 of the radii sum), prescribed drag",
                true, "", suspension_le_case(n), {10000, 5000}, {200, 300}});
+  v.push_back({"suspension-le-stokes",
+               "Lees-Edwards box: contact + friction, no lubrication, Stokes drag 6 pi eta a relative to the prescribed "
+               "shear",
+               true, "", suspension_le_stokes_case(n), {10000, 5000}, {200, 300}});
   for (double d : {0.05, 0.005})
     v.push_back({fmt::format("suspension-d{:g}", d),
                  fmt::format("paper's pair model between walls: contact, friction, lubrication, repulsion (Debye {:g} a, "
@@ -148,7 +161,12 @@ void write_lammps_data(const Case& c, const Packing& pk, const std::filesystem::
   d += "\nVelocities\n\n";
   for (std::size_t i = 0; i < pk.position.size(); ++i) {
     // slurry starts the particles on the imposed flow; the dry system on the affine profile.
-    const double vx = gd * (pk.position[i].z - (le ? 0.5 * Lz : 0.0));
+    // Lees-Edwards: LAMMPS' streaming velocity (compute temp/deform, lubricate/poly) is
+    // gamma-dot (z - zlo), zero at the box's lower face, where slurry's flow is gamma-dot
+    // (z - Lz/2), zero at its middle. The twin therefore runs in a frame moving at
+    // +gamma-dot Lz/2 in x: every velocity and the streaming velocity shifted alike, an exact
+    // symmetry of the periodic sheared box (relative velocities, forces and stresses unchanged).
+    const double vx = gd * pk.position[i].z;
     d += fmt::format("{} {:.17g} 0 0 0 0 0\n", i + 1, vx);
   }
   write_file_atomically(data_file, d);
@@ -176,6 +194,17 @@ void write_lammps_data(const Case& c, const Packing& pk, const std::filesystem::
   v += fmt::format("variable restitution equal {:.17g}\nvariable vchar equal {:.17g}\n", c.particles.restitution,
                    c.particles.characteristic_velocity);
   v += fmt::format("variable viscosity equal {:.17g}\n", c.fluid.viscosity);
+  // Stokes drag as LAMMPS' fix langevin at T = 0, F = -(m/damp)(v - v_stream): damp per species
+  // m/(6 pi eta a) (slurry's mass and radius, without the asperity); `scale TYPE RATIO`
+  // multiplies damp by RATIO (checked against lmp 20220106), so type s takes
+  // damp_s/damp_1.
+  for (int s = 0; s < ns; ++s) {
+    const Species& sp = m.species[s];
+    const double damp = sp.mass / (6.0 * std::numbers::pi * c.fluid.viscosity * sp.radius);
+    const double damp1 = m.species[0].mass / (6.0 * std::numbers::pi * c.fluid.viscosity * m.species[0].radius);
+    v += fmt::format("variable stokes_damp_{} equal {:.17g}\nvariable stokes_scale_{} equal {:.17g}\n", s + 1, damp,
+                     s + 1, damp / damp1);
+  }
   for (int r = 0; r < ns; ++r)
     for (int s = r; s < ns; ++s) {
       const double sum = m.species[r].radius + m.species[s].radius;

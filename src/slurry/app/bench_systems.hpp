@@ -44,11 +44,15 @@ Case granular_case(std::size_t n_particles = kReferenceParticles);
 // an inner gap of 0.01 and an outer gap of 0.25 of the pair's radii sum (LAMMPS lubricate/poly
 // twin), prescribed simple-shear drag.
 Case suspension_le_case(std::size_t n_particles = kReferenceParticles);
+// (b') the same Lees-Edwards box with lubrication off and Stokes drag 6 pi eta a relative to the
+// prescribed shear (fluid.drag = "stokes"): the twin of LAMMPS' gran/hooke/history with
+// fix langevin at zero temperature and a temp/deform bias.
+Case suspension_le_stokes_case(std::size_t n_particles = kReferenceParticles);
 // (c) the paper's full pair model between walls (contact, friction, lubrication, repulsion at
 // a Debye length of debye_over_a times sqrt(a1 a2), gamma-dot/gamma-dot* = 1), prescribed flow.
 Case suspension_case(double debye_over_a, std::size_t n_particles = kReferenceParticles);
 
-// Every standard system in the order `slurry bench` runs them (a, b, c x 2, d).
+// Every standard system in the order `slurry bench` runs them (a, b, b', c x 2, d).
 std::vector<BenchSystem> standard_systems(std::size_t n_particles = kReferenceParticles);
 
 // Writes a packing as a LAMMPS/LIGGGHTS data file (atom_style sphere/granular: id type diameter
@@ -56,9 +60,10 @@ std::vector<BenchSystem> standard_systems(std::size_t n_particles = kReferencePa
 // variables (box, shear rate, per-pair stiffness and damping, lubrication cut-offs) that the
 // templates in bench/compare/ read. Radii are the true radii plus the asperity half-width (so
 // that contact starts at the asperity gap, as in slurry), densities keep slurry's masses.
-// Lees-Edwards packings are shifted to a box centred on 0 (LAMMPS' streaming velocity is
-// gamma-dot z, slurry's gamma-dot (z - Lz/2)); velocities are those slurry starts with (the
-// imposed flow, or the affine profile for the dry system).
+// Lees-Edwards packings are shifted to a box centred on 0, and their velocities are slurry's
+// initial ones plus gamma-dot Lz/2 in x: LAMMPS' streaming velocity is gamma-dot (z - zlo), zero
+// at the lower face, slurry's gamma-dot (z - Lz/2) (a uniform shift, an exact symmetry of the
+// sheared periodic box). The dry system starts on the affine profile.
 void write_lammps_data(const Case& c, const Packing& packing, const std::filesystem::path& data_file);
 
 }  // namespace slurry::bench
