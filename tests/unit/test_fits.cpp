@@ -2,6 +2,7 @@
 // fit_runs.hpp) and `slurry analyze` end to end. docs/analysis.md states the formulas.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -273,7 +274,7 @@ void write(const fs::path& p, const std::string& s) {
 }
 
 void make_run(const fs::path& dir, double phi, double eta, double err, double mu, bool repulsion = false,
-              double rate_ratio = 0, double debye = 25e-9) {
+              double rate_ratio = 0, double debye = 25e-9, const std::string& drag = "") {
   nlohmann::json s = {{"eta_r", eta},  {"eta_r_err", err},    {"phi", phi},
                       {"shear_rate", 500.0}, {"h_bar", nullptr}, {"eta_r_wall", eta},
                       {"contributions", {{"fluid", 4.67}, {"lubrication", 0.1 * eta}, {"contact", 0.5 * eta},
@@ -284,6 +285,7 @@ void make_run(const fs::path& dir, double phi, double eta, double err, double mu
   c.precision(17);
   c << "[particles]\nvolume_fraction = " << phi << "\nradii = [\"5 um\", 7e-6]\nasperities = [2.5e-9, 3.5e-9]\n"
     << "friction = " << mu << "\n[fluid]\nviscosity = \"1e-3 Pa s\"\nmodel = \"prescribed\"\n"
+    << (drag.empty() ? std::string() : "drag = \"" + drag + "\"\n")
     << "[repulsion]\nenabled = " << (repulsion ? "true" : "false") << "\ndebye_length = " << debye << "\n";
   if (repulsion) c << "rate_ratio = " << rate_ratio << "\n";
   write(dir / "case.toml", c.str());
@@ -349,6 +351,27 @@ TEST(AnalyzeCommand, FitsPhiSweepsAndRateSweeps) {
   EXPECT_NE(out.find("phi_j = 0.66"), std::string::npos) << out;
   ASSERT_EQ(run_cli((t.path / "sweep").string() + " --free-lambda", &out), 0) << out;
   EXPECT_NE(out.find("lambda = 2 +-"), std::string::npos) << out;
+}
+
+// Runs with Stokes drag (fluid.drag = "stokes") are another group than Di Felice's, never one fit.
+TEST(AnalyzeCommand, DragLawSeparatesGroups) {
+  TempDir t;
+  for (double phi : {0.45, 0.50, 0.55, 0.58}) {
+    make_run(t.path / ("df_" + std::to_string(phi)), phi, krieger_dougherty(phi, 1, 2, 0.61), 0.5, 1);
+    make_run(t.path / ("st_" + std::to_string(phi)), phi, krieger_dougherty(phi, 1, 2, 0.64), 0.5, 1, false, 0,
+             25e-9, "stokes");
+  }
+  const fs::path report = t.path / "report.json";
+  std::string out;
+  ASSERT_EQ(run_cli(t.path.string() + " --json --out " + report.string(), &out), 0) << out;
+  const auto j = nlohmann::json::parse(std::ifstream(report));
+  ASSERT_EQ(j["kd_fits"].size(), 2u) << j.dump(1);
+  std::vector<double> phi_j;
+  for (const auto& f : j["kd_fits"]) phi_j.push_back(f["phi_j"]["value"].get<double>());
+  std::sort(phi_j.begin(), phi_j.end());
+  EXPECT_NEAR(phi_j[0], 0.61, 1e-6);
+  EXPECT_NEAR(phi_j[1], 0.64, 1e-6);
+  EXPECT_NE(j.dump().find("prescribed (stokes drag)"), std::string::npos);
 }
 
 TEST(AnalyzeCommand, ClearErrorsNamingTheFile) {

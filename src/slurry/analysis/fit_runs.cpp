@@ -131,6 +131,9 @@ void read_case(RunRecord& r, const fs::path& file) {
   r.F0 = t.quantity("repulsion.force", Dimension::Force);
   r.case_rate_ratio = t.quantity("repulsion.rate_ratio", Dimension::Dimensionless);
   r.fluid_model = t.text("fluid.model", "prescribed");
+  // Another drag law (fluid.drag = "stokes") is another material: never fitted with Di Felice's runs.
+  const std::string drag = t.text("fluid.drag", "di-felice");
+  if (drag != "di-felice") r.fluid_model += " (" + drag + " drag)";
   r.boundary = t.text("domain.boundary", "walls");
   if (r.radii.empty() || std::any_of(r.radii.begin(), r.radii.end(), [](double v) { return !(v > 0); }))
     throw InputError(file.string() + ": particles.radii", "missing or not positive", "1 or 2 lengths > 0");
