@@ -103,6 +103,19 @@ TEST(BenchSystems, StokesTwinIsSuspensionLeWithoutLubricationAndWithStokesDrag) 
   EXPECT_EQ(it->quick.steps, ref->quick.steps);
 }
 
+// bench/compare/suspension-le-stokes.case.toml is the benchmark system as a case file (the
+// physics check's time series in docs/performance.md): the same case apart from the run's
+// length, output and sampling, hence the same packing.
+TEST(BenchSystems, StokesTwinCaseFileIsTheBenchmarkCase) {
+  Case f = load_case(std::string(SLURRY_SOURCE_DIR) + "/bench/compare/suspension-le-stokes.case.toml", {});
+  const Case b = bench::suspension_le_stokes_case();
+  f.run.output = b.run.output;
+  f.run.strain = b.run.strain;
+  f.run.average_from = b.run.average_from;
+  f.output = b.output;
+  EXPECT_EQ(to_toml(f), to_toml(b));
+}
+
 TEST(BenchCommand, JsonHasTheRequiredKeys) {
   const Output o = run_binary("bench granular --quick --json --steps 50 --threads 1");
   ASSERT_EQ(o.status, 0) << o.out;
