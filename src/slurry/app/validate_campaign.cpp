@@ -113,11 +113,13 @@ ValidationResult bulk_vs_wall(const std::string& name, const nlohmann::json& j) 
   return r;
 }
 
-// The paper's Fig. 5 (Sec. VI.A) in three points, x = 0.1, 1, 10: the repulsive contribution
+// The paper's Fig. 5 (Sec. VI.A) in three points, x = 0.03, 1, 10: the repulsive contribution
 // dominates below x = 1 and the contact one above it ("the crossover value of x = 1"), and the
 // viscosity grows from x = 1 to x = 10 (the shear-thickening, transitional regime).
 std::vector<ValidationResult> rate_sweep(const fs::path& out) {
-  const nlohmann::json lo = rate_sweep_run(out / "x0.1", 0.1), mid = rate_sweep_run(out / "x1", 1.0),
+  // (x = 0.03 rather than 0.1: at 0.1 the suspension keeps restructuring for 16 strains, which an
+  // 8-strain window cannot average; docs/validation.md, Figs. 5-7, convergence.)
+  const nlohmann::json lo = rate_sweep_run(out / "x0.03", 0.03), mid = rate_sweep_run(out / "x1", 1.0),
                        hi = rate_sweep_run(out / "x10", 10.0);
   std::vector<ValidationResult> res;
   // One contribution dominating another at one rate: their ratio below 1.
@@ -135,8 +137,8 @@ std::vector<ValidationResult> rate_sweep(const fs::path& out) {
                            contribution(j, "fluid"), num(j, "eta_r"), num(j, "eta_r_err"));
     return d;
   };
-  res.push_back(dominance("rate_sweep/repulsion_dominates_at_x0.1",
-                          "contact / repulsive contribution at gamma-dot/gamma-dot* = 0.1 (upper bound; paper: repulsion "
+  res.push_back(dominance("rate_sweep/repulsion_dominates_at_x0.03",
+                          "contact / repulsive contribution at gamma-dot/gamma-dot* = 0.03 (upper bound; paper: repulsion "
                           "dominates)",
                           lo, "contact", "repulsion"));
   res.push_back(dominance("rate_sweep/contact_dominates_at_x10",
@@ -153,7 +155,7 @@ std::vector<ValidationResult> rate_sweep(const fs::path& out) {
   r.detail = fmt::format("eta_r(1) = {:.4g} +- {:.2g}, eta_r(10) = {:.4g} +- {:.2g}", num(mid, "eta_r"), num(mid, "eta_r_err"),
                          num(hi, "eta_r"), num(hi, "eta_r_err"));
   res.push_back(r);
-  for (const auto& [tag, j] : {std::pair{"x0.1", &lo}, std::pair{"x1", &mid}, std::pair{"x10", &hi}}) {
+  for (const auto& [tag, j] : {std::pair{"x0.03", &lo}, std::pair{"x1", &mid}, std::pair{"x10", &hi}}) {
     res.push_back(bulk_vs_wall(fmt::format("rate_sweep/{}_bulk_vs_wall", tag), *j));
     res.push_back(halves(fmt::format("rate_sweep/{}_window", tag), *j));
   }
@@ -172,7 +174,7 @@ std::vector<ValidationCase> campaign_validation_cases() {
            "the campaign box: phi 0.55, mu 1 in Lz = 360 vs 720 um within 10%, converged windows (resolved; ~20 min)",
            true, box_height},
           {"rate_sweep",
-           "Fig. 5 at x = 0.1, 1, 10 (phi 0.55, mu 1, Debye 0.05 a, 500 1/s): repulsion/contact crossover, thickening, "
+           "Fig. 5 at x = 0.03, 1, 10 (phi 0.55, mu 1, Debye 0.05 a, 500 1/s): repulsion/contact crossover, thickening, "
            "bulk = walls, converged windows (resolved; ~40 min)",
            true, rate_sweep}};
 }
