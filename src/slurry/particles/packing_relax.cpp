@@ -9,26 +9,67 @@ namespace slurry::packing_detail {
 OverlapRelaxer::OverlapRelaxer(RelaxBox box, std::vector<Vec3> position,
                                std::vector<double> full_radius, double skin)
     : box_(box), n_(position.size()), x_(std::move(position)), v_(n_), f_(n_), x_ref_(n_),
-      a_(std::move(full_radius)), skin_(skin), parallel_(n_ >= kParallelMin) {
+      a_(std::move(full_radius)), id_(n_), slot_of_(n_), skin_(skin), parallel_(n_ >= kParallelMin) {
   for (double a : a_) a_max_ = std::max(a_max_, a);
   for (auto& p : x_) p = wrap(p);
+  for (std::size_t i = 0; i < n_; ++i) id_[i] = slot_of_[i] = static_cast<unsigned>(i);
   nb_start_.assign(n_ + 1, 0);
+  term_.assign(n_, Partial{});
   partial_.assign((n_ + kBlock - 1) / kBlock, Partial{});
 }
 
 void OverlapRelaxer::set_scale(double s) { scale_ = s; }
 
 void OverlapRelaxer::set_positions(std::vector<Vec3> x) {
-  x_ = std::move(x);
-  for (auto& p : x_) p = wrap(p);
+  for (std::size_t k = 0; k < n_; ++k) x_[k] = wrap(x[id_[k]]);
   need_build_ = true;
+}
+
+const std::vector<Vec3>& OverlapRelaxer::positions() const {
+  x_by_id_.resize(n_);
+  for (std::size_t k = 0; k < n_; ++k) x_by_id_[id_[k]] = x_[k];
+  return x_by_id_;
 }
 
 Vec3 OverlapRelaxer::min_image(Vec3 d) const { return packing_detail::min_image(box_, d); }
 Vec3 OverlapRelaxer::wrap(Vec3 p) const { return packing_detail::wrap(box_, p); }
 
+void OverlapRelaxer::sort_by_cell(const CellGrid& grid) {
+  cells_.build(grid, x_);  // slots grouped by cell, in slot order within a cell
+  std::vector<unsigned>& order = cells_.members;
+  // Within a cell, ascending id (the order the unsorted relaxation listed neighbours in). Most
+  // particles stay in their cell between builds, so the runs are short and nearly sorted.
+  for (std::size_t c = 0; c < grid.count(); ++c) {
+    for (std::size_t k = cells_.start[c] + 1; k < cells_.start[c + 1]; ++k) {
+      const unsigned slot = order[k];
+      const unsigned id = id_[slot];
+      std::size_t m = k;
+      for (; m > cells_.start[c] && id_[order[m - 1]] > id; --m) order[m] = order[m - 1];
+      order[m] = slot;
+    }
+  }
+  x_scratch_.resize(n_);
+  a_scratch_.resize(n_);
+  id_scratch_.resize(n_);
+  for (std::size_t k = 0; k < n_; ++k) x_scratch_[k] = x_[order[k]];
+  std::swap(x_, x_scratch_);
+  for (std::size_t k = 0; k < n_; ++k) x_scratch_[k] = v_[order[k]];
+  std::swap(v_, x_scratch_);
+  for (std::size_t k = 0; k < n_; ++k) a_scratch_[k] = a_[order[k]];
+  std::swap(a_, a_scratch_);
+  for (std::size_t k = 0; k < n_; ++k) id_scratch_[k] = id_[order[k]];
+  std::swap(id_, id_scratch_);
+  for (std::size_t k = 0; k < n_; ++k) slot_of_[id_[k]] = static_cast<unsigned>(k);
+  // The cell list of the sorted storage: the same cells, members now in slot order.
+  for (std::size_t k = 0; k < n_; ++k) id_scratch_[k] = static_cast<unsigned>(cells_.cell_of[order[k]]);
+  for (std::size_t k = 0; k < n_; ++k) {
+    cells_.cell_of[k] = static_cast<int>(id_scratch_[k]);
+    order[k] = static_cast<unsigned>(k);
+  }
+}
+
 void OverlapRelaxer::build_neighbors() {
-  cells_.build(CellGrid(box_, 2 * scale_ * a_max_ + skin_), x_);
+  sort_by_cell(CellGrid(box_, 2 * scale_ * a_max_ + skin_));
   // Two passes over the same stencil: count, then fill, so the list is CSR.
   auto visit = [&](std::size_t i, auto&& on_neighbor) {
     int stencil[27];
@@ -37,12 +78,11 @@ void OverlapRelaxer::build_neighbors() {
     const double ri = scale_ * a_[i] + skin_;
     for (int q = 0; q < ns; ++q) {
       const auto cc = static_cast<std::size_t>(stencil[q]);
-      for (std::size_t k = cells_.start[cc]; k < cells_.start[cc + 1]; ++k) {
-        const unsigned j = cells_.members[k];
+      for (std::size_t j = cells_.start[cc]; j < cells_.start[cc + 1]; ++j) {
         if (j == i) continue;
         const Vec3 d = min_image(xi - x_[j]);
         const double rc = ri + scale_ * a_[j];
-        if (norm2(d) < rc * rc) on_neighbor(j);
+        if (norm2(d) < rc * rc) on_neighbor(static_cast<unsigned>(j));
       }
     }
   };
@@ -86,14 +126,15 @@ void OverlapRelaxer::maybe_rebuild() {
 
 double OverlapRelaxer::compute_forces(double& energy, double& power, double& f2, double& v2) {
   maybe_rebuild();
+  const auto n = static_cast<std::ptrdiff_t>(n_);
   const auto nblocks = static_cast<std::ptrdiff_t>(partial_.size());
   const double s = scale_;
-#pragma omp parallel for schedule(static) if (parallel_)
-  for (std::ptrdiff_t b = 0; b < nblocks; ++b) {
-    Partial p{0, 0, 0, 0, 0};
-    const std::size_t begin = static_cast<std::size_t>(b) * kBlock;
-    const std::size_t end = std::min(n_, begin + kBlock);
-    for (std::size_t i = begin; i < end; ++i) {
+#pragma omp parallel if (parallel_)
+  {
+    // Per particle, in storage order; the terms of the sums go to the particle's id.
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
       const Vec3 xi = x_[i];
       const double ri = s * a_[i];
       Vec3 f{0, 0, 0};
@@ -108,7 +149,7 @@ double OverlapRelaxer::compute_forces(double& energy, double& power, double& f2,
           const double ov = rc - dist;
           // Coincident centres (possible only at random start) push apart along x.
           if (dist > 0) f += d * (ov / dist);
-          else f.x += (j < i ? ov : -ov);
+          else f.x += (id_[j] < id_[i] ? ov : -ov);
           e += 0.25 * ov * ov;  // half of 1/2 ov^2: the pair is visited from both sides
           mo = std::max(mo, ov);
         }
@@ -120,13 +161,24 @@ double OverlapRelaxer::compute_forces(double& energy, double& power, double& f2,
         if (hi > 0) { f.z -= hi; e += 0.5 * hi * hi; mo = std::max(mo, hi); }
       }
       f_[i] = f;
-      p.energy += e;
-      p.power += dot(f, v_[i]);
-      p.f2 += norm2(f);
-      p.v2 += norm2(v_[i]);
-      p.max_overlap = std::max(p.max_overlap, mo);
+      term_[id_[i]] = Partial{e, dot(f, v_[i]), norm2(f), norm2(v_[i]), mo};
     }
-    partial_[static_cast<std::size_t>(b)] = p;
+    // Sums over fixed blocks of ids, each in id order.
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t b = 0; b < nblocks; ++b) {
+      Partial p{0, 0, 0, 0, 0};
+      const std::size_t begin = static_cast<std::size_t>(b) * kBlock;
+      const std::size_t end = std::min(n_, begin + kBlock);
+      for (std::size_t i = begin; i < end; ++i) {
+        const Partial& t = term_[i];
+        p.energy += t.energy;
+        p.power += t.power;
+        p.f2 += t.f2;
+        p.v2 += t.v2;
+        p.max_overlap = std::max(p.max_overlap, t.max_overlap);
+      }
+      partial_[static_cast<std::size_t>(b)] = p;
+    }
   }
   energy = power = f2 = v2 = 0;
   double mo = 0;
@@ -220,24 +272,34 @@ double max_overlap_of(const RelaxBox& box, const std::vector<Vec3>& position,
   for (std::size_t i = 0; i < n; ++i) x[i] = wrap(box, position[i]);
   CellList cells;
   cells.build(CellGrid(box, 2 * a_max), x);
+  // A copy sorted by cell, so that the stencil reads nearby memory. A maximum does not depend on
+  // the order it is taken in, and each pair is still visited once (from the lower slot), with
+  // the same separation up to its sign: the same value as over the caller's order.
+  std::vector<Vec3> xs(n);
+  std::vector<double> rs(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    xs[k] = x[cells.members[k]];
+    rs[k] = radius[cells.members[k]];
+  }
   double worst = 0;
-  const auto nn = static_cast<std::ptrdiff_t>(n);
+  const auto nc = static_cast<std::ptrdiff_t>(cells.grid.count());
 #pragma omp parallel for schedule(static) reduction(max : worst) if (n >= kParallelMin)
-  for (std::ptrdiff_t ii = 0; ii < nn; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
+  for (std::ptrdiff_t ci = 0; ci < nc; ++ci) {
     int stencil[27];
-    const int ns = cells.grid.stencil(cells.cell_of[i], !box.walls_z, stencil);
-    for (int q = 0; q < ns; ++q) {
-      const auto cc = static_cast<std::size_t>(stencil[q]);
-      for (std::size_t k = cells.start[cc]; k < cells.start[cc + 1]; ++k) {
-        const unsigned j = cells.members[k];
-        if (j <= i) continue;
-        worst = std::max(worst, radius[i] + radius[j] - norm(min_image(box, x[i] - x[j])));
+    const int ns = cells.grid.stencil(static_cast<int>(ci), !box.walls_z, stencil);
+    const auto c = static_cast<std::size_t>(ci);
+    for (std::size_t i = cells.start[c]; i < cells.start[c + 1]; ++i) {
+      for (int q = 0; q < ns; ++q) {
+        const auto cc = static_cast<std::size_t>(stencil[q]);
+        for (std::size_t j = cells.start[cc]; j < cells.start[cc + 1]; ++j) {
+          if (j <= i) continue;
+          worst = std::max(worst, rs[i] + rs[j] - norm(min_image(box, xs[i] - xs[j])));
+        }
       }
-    }
-    if (box.walls_z) {
-      worst = std::max(worst, radius[i] - x[i].z);
-      worst = std::max(worst, x[i].z - (box.lz - radius[i]));
+      if (box.walls_z) {
+        worst = std::max(worst, rs[i] - xs[i].z);
+        worst = std::max(worst, xs[i].z - (box.lz - rs[i]));
+      }
     }
   }
   return std::max(worst, 0.0);

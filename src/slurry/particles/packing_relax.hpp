@@ -10,6 +10,14 @@
 // force), and every sum is taken over fixed blocks of particles in a fixed order, so results do
 // not depend on the number of OpenMP threads. No allocation happens per iteration.
 //
+// Storage order: the particles are kept sorted by cell (re-sorted at every neighbour build), so
+// that the neighbour loops read nearby memory; without it every listed neighbour was a cache miss
+// once the arrays outgrew the caches, and the cost per particle grew with N (8x from 4e3 to 4e4
+// particles). Everything whose result depends on order still follows the caller's particle order
+// ("ids"): the neighbours of a particle are listed cell by cell (the same stencil order) and within
+// a cell in ascending id, and the sums run over blocks of ids. So the result is bit-identical to
+// that of the unsorted relaxation, for any N.
+//
 // Units are whatever the caller uses (packing.cpp uses the smallest radius as unit length).
 #include <cstddef>
 #include <vector>
@@ -76,10 +84,13 @@ class OverlapRelaxer {
   // Moves every centre inside its walls (r <= z <= lz - r); no-op without walls.
   void clamp_to_walls();
 
-  const std::vector<Vec3>& positions() const { return x_; }
+  // Centres in the caller's particle order.
+  const std::vector<Vec3>& positions() const;
   void set_positions(std::vector<Vec3> x);
 
  private:
+  // Re-sorts the storage by cell of `grid` (ties in ascending id); leaves cells_ built on it.
+  void sort_by_cell(const CellGrid& grid);
   void build_neighbors();
   void maybe_rebuild();
   // Forces, per-particle energy, FIRE sums; returns max overlap.
@@ -89,8 +100,15 @@ class OverlapRelaxer {
 
   RelaxBox box_;
   std::size_t n_;
+  // Per particle, in storage order (slots).
   std::vector<Vec3> x_, v_, f_, x_ref_;
   std::vector<double> a_;  // full radii
+  std::vector<unsigned> id_;       // slot -> the caller's index
+  std::vector<unsigned> slot_of_;  // the caller's index -> slot
+  std::vector<Vec3> x_scratch_;    // for the permutations of sort_by_cell
+  std::vector<double> a_scratch_;
+  std::vector<unsigned> id_scratch_;
+  mutable std::vector<Vec3> x_by_id_;  // positions() in the caller's order
   double a_max_ = 0;
   double scale_ = 1, scale_ref_ = -1;
   double skin_;
@@ -102,9 +120,11 @@ class OverlapRelaxer {
   std::vector<unsigned> nb_;
   CellList cells_;
 
-  // Fixed-block partial sums (deterministic reductions).
+  // Fixed-block partial sums (deterministic reductions) of the per-particle terms, both in the
+  // caller's order.
   static constexpr std::size_t kBlock = 1024;
   struct Partial { double energy, power, f2, v2, max_overlap; };
+  std::vector<Partial> term_;  // per particle, by id
   std::vector<Partial> partial_;
 };
 
