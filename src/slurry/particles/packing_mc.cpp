@@ -22,11 +22,23 @@ MonteCarloResult hard_sphere_sweeps(const RelaxBox& box, std::vector<Vec3>& x,
   const double step_cap = 0.5 * r_max;
   step = std::min(step, step_cap);
   CellList cells;
+  // A copy of the centres and radii sorted by cell (per sweep), kept current as spheres move, so
+  // that a trial's overlap test reads nearby memory instead of one cache line per candidate.
+  // Whether a trial overlaps anything does not depend on the order the candidates are tested in.
+  std::vector<Vec3> xs(n);
+  std::vector<double> rs(n);
+  std::vector<unsigned> slot_of(n);
   std::size_t accepted_total = 0;
   for (std::size_t sweep = 0; sweep < sweeps; ++sweep) {
     // Each sphere moves at most once per sweep, by at most sqrt(3) step, so cells of
     // 2 r_max + 2 sqrt(3) step binned at the start of the sweep hold every possible contact.
     cells.build(CellGrid(box, 2 * r_max + 2 * std::sqrt(3.0) * step), x);
+    for (std::size_t k = 0; k < n; ++k) {
+      const unsigned j = cells.members[k];
+      xs[k] = x[j];
+      rs[k] = radius[j];
+      slot_of[j] = static_cast<unsigned>(k);
+    }
     std::size_t accepted = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const double dx = uniform_pm1(rng) * step, dy = uniform_pm1(rng) * step,
@@ -41,14 +53,14 @@ MonteCarloResult hard_sphere_sweeps(const RelaxBox& box, std::vector<Vec3>& x,
       for (int q = 0; q < ns && free; ++q) {
         const auto c = static_cast<std::size_t>(stencil[q]);
         for (std::size_t k = cells.start[c]; k < cells.start[c + 1]; ++k) {
-          const unsigned j = cells.members[k];
-          if (j == i) continue;
-          const double rc = ri + radius[j];
-          if (norm2(min_image(box, trial - x[j])) < rc * rc) { free = false; break; }
+          if (cells.members[k] == i) continue;
+          const double rc = ri + rs[k];
+          if (norm2(min_image(box, trial - xs[k])) < rc * rc) { free = false; break; }
         }
       }
       if (free) {
         x[i] = trial;
+        xs[slot_of[i]] = trial;
         ++accepted;
       }
     }
