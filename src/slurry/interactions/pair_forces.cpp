@@ -90,6 +90,8 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
     const int* __restrict species = p.species.data();
     const std::uint32_t* __restrict first = list.first.data();
     const std::uint32_t* __restrict partner = list.partner.data();
+    const std::size_t n_pairs = list.partner.size();
+    constexpr std::size_t kPrefetchAhead = 8;
     const double* __restrict reach2 = list.reach2.data();
     const PairHistory hist{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()};
     const Box bx = box;
@@ -119,6 +121,14 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
       Vec3 fr_sum, tr_sum;
       for (std::uint32_t q = first[i]; q < first[i + 1]; ++q) {
         const std::uint32_t j = partner[q];
+        if (q + kPrefetchAhead < n_pairs) {
+          // The partner a few pairs ahead: its position loads are the screening's cache misses
+          // once the arrays outgrow the caches (docs/performance.md, "Linear cost and memory").
+          const std::uint32_t ja = partner[q + kPrefetchAhead];
+          __builtin_prefetch(px + ja);
+          __builtin_prefetch(py + ja);
+          __builtin_prefetch(pz + ja);
+        }
         int zs;
         const Vec3 d = bx.minimum_image(Vec3{px[j] - xr.x, py[j] - xr.y, pz[j] - xr.z}, zs);
         const double dist2 = norm2(d);
