@@ -351,9 +351,12 @@ TEST(Sweep, InterruptPassesTheSignalToTheRuns) {
   // checkpoints (where this slurry run writes one on SIGINT).
   const Outcome o = run_slurry("sweep " + f.string() + " --out " + out.string() + " --dry-run");
   EXPECT_EQ(o.status, 0) << o.output;
-  if (fs::exists(out / "runs" / "mu0" / "checkpoint.h5")) {
-    EXPECT_EQ(count(o.output, " partial "), 2) << o.output;
-  }
+  // (A run interrupted before its loop began has no checkpoint and starts anew: on a slow or
+  // loaded machine, e.g. under ASan, the signal can come that early for one of them.)
+  int with_checkpoint = 0;
+  for (const char* r : {"mu0", "mu1"}) with_checkpoint += fs::exists(out / "runs" / r / "checkpoint.h5") ? 1 : 0;
+  EXPECT_GE(with_checkpoint, 1) << read(log);
+  EXPECT_EQ(count(o.output, " partial "), with_checkpoint) << o.output;
 }
 
 TEST(Sweep, ResumesAPartialRunWithRestart) {
