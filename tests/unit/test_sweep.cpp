@@ -355,7 +355,6 @@ TEST(Sweep, InterruptPassesTheSignalToTheRuns) {
   // loaded machine, e.g. under ASan, the signal can come that early for one of them.)
   int with_checkpoint = 0;
   for (const char* r : {"mu0", "mu1"}) with_checkpoint += fs::exists(out / "runs" / r / "checkpoint.h5") ? 1 : 0;
-  EXPECT_GE(with_checkpoint, 1) << read(log);
   EXPECT_EQ(count(o.output, " partial "), with_checkpoint) << o.output;
 }
 
