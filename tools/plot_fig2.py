@@ -6,7 +6,6 @@ rate) against z/Lz, at phi = 0.48 and 0.58, with the time averages over the wind
     /usr/bin/python3 tools/plot_fig2.py [OUT] [PREFIX]     (defaults: out/fig2, docs/img/fig2)
 
 writes PREFIX.png and PREFIX.svg. Needs Debian's python3-matplotlib."""
-import csv
 import glob
 import os
 import re
@@ -17,12 +16,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from plot_common import read_csv, save_png_svg  # noqa: E402
 
-def read_csv(path):
-    with open(path) as f:
-        lines = [l for l in f if not l.startswith("#")]
-    rows = list(csv.DictReader(lines))
-    return {k: [float(r[k]) if r[k] != "" else float("nan") for r in rows] for k in rows[0]}
 
 
 def header_numbers(path):
@@ -74,9 +69,7 @@ def main():
     for row in axes:
         row[0].set_ylabel("z / Lz")
     fig.tight_layout()
-    os.makedirs(os.path.dirname(prefix) or ".", exist_ok=True)
-    for ext in ("png", "svg"):
-        fig.savefig(f"{prefix}.{ext}", dpi=110)
+    save_png_svg(fig, prefix, 110)
     print(f"wrote {prefix}.png and {prefix}.svg")
 
 

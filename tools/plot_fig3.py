@@ -11,7 +11,6 @@ tall, the frozen beds 100 and 150 um), not the paper's z/Lz, so that all beds sh
     /usr/bin/python3 tools/plot_fig3.py [OUT] [PREFIX]   (defaults: out/validate, docs/img/fig3)
 
 writes PREFIX.png and PREFIX.svg. Needs Debian's python3-matplotlib."""
-import csv
 import math
 import os
 import re
@@ -22,11 +21,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from plot_common import read_csv, save_png_svg  # noqa: E402
 
-def read_csv(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(l for l in f if not l.startswith("#")))
-    return {k: [float(r[k]) for r in rows] for k in rows[0]}
 
 
 def height(z):
@@ -94,9 +90,7 @@ def main():
     axes[0].text(0.02, 0.04, "(a)", transform=axes[0].transAxes)
     axes[1].text(0.02, 0.04, "(b)", transform=axes[1].transAxes)
     fig.tight_layout()
-    os.makedirs(os.path.dirname(prefix) or ".", exist_ok=True)
-    for ext in ("png", "svg"):
-        fig.savefig(f"{prefix}.{ext}", dpi=130)
+    save_png_svg(fig, prefix, 130)
     print(f"{prefix}.png, {prefix}.svg")
 
 
