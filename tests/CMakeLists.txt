@@ -32,8 +32,14 @@ if(SLURRY_HAVE_MPI)
   # Containers often forbid the cross-process memory access of OpenMPI's shared-memory transport
   # (vader's single copy): copy through the shared buffers instead, which works everywhere.
   set(SLURRY_MPI_TEST_ENV OMPI_MCA_btl_vader_single_copy_mechanism=none)
-  foreach(variant walls walls-whole walls-x walls-z12 walls-z3 lees-edwards)
-    foreach(np 2 3)
+  foreach(variant walls walls-whole walls-x walls-xb walls-z12 walls-z3 lees-edwards grid-halo bricks-xz)
+    set(ranks 2 3)
+    if(variant STREQUAL "grid-halo")
+      set(ranks 2 3 4)
+    elseif(variant STREQUAL "bricks-xz")
+      set(ranks 4)
+    endif()
+    foreach(np ${ranks})
       add_test(NAME mpi.consistency.${variant}.np${np}
                COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} ${SLURRY_MPIEXEC_FLAGS} ${MPIEXEC_PREFLAGS}
                        $<TARGET_FILE:mpi_consistency> ${MPIEXEC_POSTFLAGS} ${variant})

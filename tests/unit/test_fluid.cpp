@@ -293,12 +293,56 @@ TEST(FluidGridSlab, KeepsTheWholeGridsGeometryAndKnowsItsWalls) {
   EXPECT_THROW(FluidGrid::slab(whole, 10, 13, Comm::self(), -1, -1), InputError);
 }
 
+// A brick cut in x and z: the whole grid's positions bit for bit along every axis, its own
+// cells, walls only in z; a wall along a periodic axis or an empty range is refused.
+TEST(FluidGridSlab, BrickKeepsTheWholeGridsGeometry) {
+  const FluidGrid whole({50e-6, 40e-6, 70e-6}, {5, 4, 7});
+  const FluidGrid b = FluidGrid::brick(whole, {2, 0, 3}, {5, 4, 7}, Comm::self(), {{{1, 1}, {0, 0}, {2, -1}}});
+  EXPECT_TRUE(b.partitioned());
+  EXPECT_EQ(b.nx(), 3);
+  EXPECT_EQ(b.ny(), 4);
+  EXPECT_EQ(b.nz(), 4);
+  EXPECT_EQ(b.offset(0), 2);
+  EXPECT_EQ(b.offset(2), 3);
+  EXPECT_EQ(b.n_whole(0), 5);
+  EXPECT_FALSE(b.bottom_wall());
+  EXPECT_TRUE(b.top_wall());
+  EXPECT_EQ(b.stride(1), 5u);
+  EXPECT_EQ(b.storage_size(), 5u * 6u * 6u);
+  EXPECT_EQ(b.owned_cells(), 3u * 4u * 4u);
+  for (int i = -1; i <= 3; ++i) {
+    EXPECT_EQ(b.cell_centre(0, i), whole.cell_centre(0, i + 2));
+    EXPECT_EQ(b.face_position(0, i), whole.face_position(0, i + 2));
+  }
+  EXPECT_EQ(b.cell_centre(2, 0), whole.cell_centre(2, 3));
+  EXPECT_THROW(FluidGrid::brick(whole, {0, 0, 0}, {5, 4, 7}, Comm::self(), {{{-1, 1}, {0, 0}, {-1, -1}}}), InputError);
+  EXPECT_THROW(FluidGrid::brick(whole, {3, 0, 0}, {3, 4, 7}, Comm::self(), {{{1, 1}, {0, 0}, {-1, -1}}}), InputError);
+}
+
+// fluid.partition = "bricks" on one rank is the whole grid; with a decomposition that does not
+// fit the grid it is refused on several ranks only (mpi test), so here: the key's values.
+TEST(FluidInput, PartitionValues) {
+  FluidParams p;
+  for (const char* v : {"auto", "whole", "bricks", "z-slabs"}) {
+    p.partition = v;
+    EXPECT_NO_THROW(validate(p)) << v;
+  }
+  p.partition = "slabs";
+  try {
+    validate(p);
+    ADD_FAILURE() << "fluid.partition = slabs accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("fluid.partition"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("\"bricks\""), std::string::npos);
+  }
+}
+
 // On a one-rank communicator the solver keeps the whole grid (the serial path, unchanged).
 TEST(FluidGridSlab, OneRankSolverIsWhole) {
   const FluidSolver s(shear_params({2, 2, 6}, {60e-6, 60e-6, 120e-6}, 1e-3), nullptr, Comm::self());
   EXPECT_FALSE(s.partitioned());
-  EXPECT_EQ(s.slab_grid().nz(), 6);
-  EXPECT_EQ(s.grid().storage_size(), s.slab_grid().storage_size());
+  EXPECT_EQ(s.local_grid().nz(), 6);
+  EXPECT_EQ(s.grid().storage_size(), s.local_grid().storage_size());
 }
 
 TEST(FluidInput, BadParametersNameKeyValueAndAllowed) {

@@ -33,8 +33,9 @@ struct Case {
   } domain;
   struct Fluid {
     std::string model = "resolved";  // "resolved" (VANS, the paper's model), "prescribed" (ideal simple shear) or "none"
-    // Distributed runs: the resolved grid whole on every rank ("whole"), cut into z-slabs
-    // ("z-slabs"), or "auto" (z-slabs from kAutoPartitionCellsPerRank cells per rank; docs/mpi.md).
+    // Distributed runs: the resolved grid whole on every rank ("whole"), cut into bricks like the
+    // particles' domain.decomposition ("bricks") or into z-slabs ("z-slabs"), or "auto" (like the
+    // particles from kAutoPartitionCellsPerRank cells per rank; docs/mpi.md).
     std::string partition = "auto";
     // Drag law of the prescribed flow: "di-felice" (Eqs. 20-23, the paper's) or "stokes"
     // (beta = 6 pi eta a per particle, no void-fraction factor: the drag of the LAMMPS twin).

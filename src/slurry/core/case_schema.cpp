@@ -209,11 +209,12 @@ const std::vector<Param>& schema() {
                  "fluid velocity: solved (VANS, Eqs. 1-2, two-way coupled: the paper's model), the ideal simple shear u = gamma-dot z e_x, or no fluid (dry granular)",
                  [](Case& c, const toml::node& n, const std::string& k) { c.fluid.model = read_string(n, k, {"prescribed", "resolved", "none"}); },
                  [](const Case& c) { return quote(c.fluid.model); }});
-    p.push_back({"fluid", "partition", "", "\"auto\", \"whole\" or \"z-slabs\"",
-                 "MPI runs: the resolved grid whole on every rank, cut into z-slabs (one per rank, halo exchange, "
-                 "distributed solves), or \"auto\": z-slabs from 4096 cells per rank (docs/mpi.md)",
+    p.push_back({"fluid", "partition", "", "\"auto\", \"whole\", \"bricks\" or \"z-slabs\"",
+                 "MPI runs: the resolved grid whole on every rank, cut into bricks like the particles' "
+                 "domain.decomposition or into z-slabs (one per rank, halo exchange, distributed solves), or "
+                 "\"auto\": like the particles from 4096 cells per rank (docs/mpi.md)",
                  [](Case& c, const toml::node& n, const std::string& k) {
-                   c.fluid.partition = read_string(n, k, {"auto", "whole", "z-slabs"});
+                   c.fluid.partition = read_string(n, k, {"auto", "whole", "bricks", "z-slabs"});
                  },
                  [](const Case& c) { return quote(c.fluid.partition); }});
     p.push_back({"fluid", "drag", "", "\"di-felice\" or \"stokes\"",

@@ -42,7 +42,7 @@ void effective_stress_divergence(const FluidSolver& fluid, std::vector<Vec3>& di
   for (int d = 0; d < 3; ++d) {
     divergence[d].assign(g.storage_size(), 0.0);
     stress_divergence(g, d, eta, extra, f.velocity, mixture, divergence[d]);
-    g.fill_periodic(divergence[d]);
+    g.fill_xy_halo(divergence[d]);
   }
 
   div_stress.assign(g.owned_cells(), Vec3{});

@@ -2,10 +2,10 @@
 
 namespace slurry {
 
-// On a slab the layers facing a neighbour come from exchange_z first, so that a wall ghost
-// computed from the layer next to it (linear extrapolation on a one-layer slab) reads the
-// neighbour's value; only the slabs holding a wall write its ghosts; the x/y halo comes last, so
-// that the corners of the exchanged layers are filled too. (w's wall face, an owned layer, is
+// On a brick the z layers facing a neighbour come from exchange_z first, so that a wall ghost
+// computed from the layer next to it (linear extrapolation on a one-layer brick) reads the
+// neighbour's value; only the bricks holding a wall write its ghosts; the x and then the y halo
+// come last, each over the other axes' halo too, so that the edges and corners are filled. (w's wall face, an owned layer, is
 // written before the exchange: fill_velocity_halo.)
 
 void fill_cell_halo(const FluidGrid& g, std::vector<double>& f) {
@@ -16,7 +16,7 @@ void fill_cell_halo(const FluidGrid& g, std::vector<double>& f) {
       if (g.bottom_wall()) f[g.index(i, j, -1)] = f[g.index(i, j, 0)];
       if (g.top_wall()) f[g.index(i, j, nz)] = f[g.index(i, j, nz - 1)];
     }
-  g.fill_periodic(f);
+  g.fill_xy_halo(f);
 }
 
 void fill_cell_halo_linear(const FluidGrid& g, std::vector<double>& f) {
@@ -27,7 +27,7 @@ void fill_cell_halo_linear(const FluidGrid& g, std::vector<double>& f) {
       if (g.bottom_wall()) f[g.index(i, j, -1)] = 2.0 * f[g.index(i, j, 0)] - f[g.index(i, j, 1)];
       if (g.top_wall()) f[g.index(i, j, nz)] = 2.0 * f[g.index(i, j, nz - 1)] - f[g.index(i, j, nz - 2)];
     }
-  g.fill_periodic(f);
+  g.fill_xy_halo(f);
 }
 
 void fill_velocity_halo(const FluidGrid& g, int d, std::vector<double>& f, double bottom, double top) {
@@ -53,7 +53,7 @@ void fill_velocity_halo(const FluidGrid& g, int d, std::vector<double>& f, doubl
         if (g.top_wall()) f[g.index(i, j, nz)] = 2.0 * top - f[g.index(i, j, nz - 1)];
       }
   }
-  g.fill_periodic(f);
+  g.fill_xy_halo(f);
 }
 
 void cell_to_faces(const FluidGrid& g, int d, const std::vector<double>& cell, std::vector<double>& face) {

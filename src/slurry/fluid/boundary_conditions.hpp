@@ -1,6 +1,6 @@
 #pragma once
 // Boundary conditions, applied by filling the halo (layout: fluid_grid.hpp). Periodic in x, y
-// (FluidGrid::fill_periodic); in z:
+// (FluidGrid::fill_xy_halo); in z:
 //  - fluid velocity, tangential components (u, v): no slip through a mirrored ghost,
 //    u(-1) = 2 U_bottom - u(0), u(nz) = 2 U_top - u(nz-1), so that a centred difference across
 //    the wall is (u(0) - U_wall) / (h/2) and linear interpolation gives U_wall on the wall;
@@ -9,9 +9,9 @@
 //  - solid velocity: linear extrapolation (ghost = 2 c(0) - c(1)), so that the mixture velocity
 //    of Eq. (38) has the wall value eps U_wall + phi u_p(wall) to second order; a solid phase
 //    moving with a linear profile then gives an exactly linear mixture velocity.
-// On a slab of a distributed run (fluid_grid.hpp) each function also fills the z halo facing a
-// neighbouring slab (FluidGrid::exchange_z), so it is collective over the slabs; the wall
-// conditions apply only on the slabs that hold the walls.
+// On a brick of a distributed run (fluid_grid.hpp) each function also fills the halo facing a
+// neighbouring brick (FluidGrid::exchange_z, fill_xy_halo), so it is collective over the bricks;
+// the wall conditions apply only on the bricks that hold the walls.
 #include <array>
 #include <vector>
 

@@ -5,20 +5,21 @@
 // Storage. Every field, cell-centred or on faces, is one array over the owned cells plus one
 // halo layer on each side: i in [-1, nx], j in [-1, ny], k in [-1, nz]. The face arrays use the
 // cell's index for the face on its low side:
-//   u(i,j,k): x-face at x = i hx          (owned i in [0, nx); face nx is face 0 by periodicity)
+//   u(i,j,k): x-face at x = i hx          (owned i in [0, nx); face nx is face 0 by periodicity,
+//                                          or on a brick the next brick's face 0)
 //   v(i,j,k): y-face at y = j hy
 //   w(i,j,k): z-face at z = k hz, k in [0, nz]; k = 0 and k = nz are the walls (w = 0 there).
 // Stencils read neighbours from the halo only, never wrap indices: the x/y halo is filled by
-// fill_periodic(); the z halo holds wall ghost values (boundary_conditions.hpp).
+// fill_xy_halo(); the z halo holds wall ghost values (boundary_conditions.hpp).
 //
-// A distributed run (docs/mpi.md, stage 2) cuts the grid into z-slabs, one per rank: a slab
-// grid (FluidGrid::slab) owns the layers [k_offset, k_offset + nz) of the whole grid's nz_whole
-// layers, keeps the whole box's lengths and spacings, and holds in its z halo either a wall's
-// ghost values (the bottom slab at k = -1, the top slab at k = nz) or the neighbouring slab's
-// layer, copied by exchange_z(). Its sums and maxima are reduced over the ranks. The stencils
-// reach one layer, so one halo layer is enough; x and y stay whole, so their halo stays the
-// local periodic copy. A grid made by the constructor is whole: exchange_z() does nothing and
-// the reductions are the local ones.
+// A distributed run (docs/mpi.md, stage 2) cuts the grid into bricks of cells, one per rank,
+// like the particles' domain decomposition: a brick grid (FluidGrid::brick) owns the cells
+// [lo[d], hi[d]) of the whole grid along each axis, keeps the whole box's lengths and spacings,
+// and holds in its halo either the neighbouring brick's layer next to the border (copied by
+// exchange()), a wall's ghost values (the bricks at z = 0 and z = Lz), or, along an axis that
+// is not cut, the local periodic image. Its sums and maxima are reduced over the ranks. The
+// stencils reach one layer, so one halo layer is enough. A grid made by the constructor is
+// whole: the exchanges are the local periodic copies and the reductions are local.
 #include <array>
 #include <cstddef>
 #include <limits>
@@ -33,8 +34,14 @@ class FluidGrid {
  public:
   // Throws InputError for a non-positive size or fewer than 1 x 1 x 2 cells.
   FluidGrid(Vec3 size, std::array<int, 3> cells);
-  // The slab of `whole` holding its layers [k_begin, k_end) (at least one), owned by this rank of
-  // `comm`; below/above: the ranks holding the slabs under and over it, -1 at a wall.
+  // The brick of `whole` holding its cells [lo[d], hi[d]) (at least one along each axis), owned
+  // by this rank of `comm`. neighbour[d][0] / [1]: the rank holding the brick below / above it
+  // along d (across the periodic face in x and y); -1 only in z, at a wall; comm.rank() itself
+  // along an axis that is not cut (the halo is then the local periodic copy).
+  using Neighbours = std::array<std::array<int, 2>, 3>;
+  static FluidGrid brick(const FluidGrid& whole, std::array<int, 3> lo, std::array<int, 3> hi, const Comm& comm,
+                         const Neighbours& neighbour);
+  // The z-slab [k_begin, k_end) (whole in x and y); below/above: the neighbouring slabs' ranks, -1 at a wall.
   static FluidGrid slab(const FluidGrid& whole, int k_begin, int k_end, const Comm& comm, int below, int above);
 
   int n(int d) const { return n_[d]; }
@@ -64,33 +71,40 @@ class FluidGrid {
            (static_cast<std::size_t>(j) + static_cast<std::size_t>(n_[1]) * static_cast<std::size_t>(k));
   }
 
-  // Positions in the box of the local cell/face index i along d (a slab adds its offset in z).
+  // Positions in the box of the local cell/face index i along d (a brick adds its offset).
   double cell_centre(int d, int i) const { return (i + offset_[d] + 0.5) * h_[d]; }
   double face_position(int d, int i) const { return (i + offset_[d]) * h_[d]; }
 
-  // The slab's place in the whole grid (a whole grid: offset 0, nz_whole = nz, both walls).
+  // The brick's place in the whole grid (a whole grid: offsets 0, n_whole = n, both walls).
   bool partitioned() const { return comm_ != nullptr; }
+  int offset(int d) const { return offset_[d]; }
+  int n_whole(int d) const { return n_whole_[d]; }
   int k_offset() const { return offset_[2]; }
-  int nz_whole() const { return nz_whole_; }
-  bool bottom_wall() const { return below_ < 0; }  // local k = -1 is the ghost below z = 0
-  bool top_wall() const { return above_ < 0; }     // local k = nz is the ghost above z = Lz
+  int nz_whole() const { return n_whole_[2]; }
+  bool bottom_wall() const { return neighbour_[2][0] < 0; }  // local k = -1 is the ghost below z = 0
+  bool top_wall() const { return neighbour_[2][1] < 0; }     // local k = nz is the ghost above z = Lz
   const Comm* comm() const { return comm_; }
 
   std::vector<double> make_field(double value = 0.0) const { return std::vector<double>(storage_, value); }
 
-  // Fills the x and y halo of f (all k layers, corners included) from the periodic images.
-  void fill_periodic(std::vector<double>& f) const;
-  // A slab: the z halo layers facing a neighbouring slab (k = -1 below, k = nz above) receive
-  // that slab's owned layer next to the border (the whole plane, x/y halo included); the layers
-  // facing a wall are left alone. Collective over the slabs; nothing on a whole grid.
-  void exchange_z(std::vector<double>& f) const;
-  // exchange_z then fill_periodic: every halo entry that is not a wall ghost.
+  // Fills the x and then the y halo of f (all k layers, the z halo included, so the edges and
+  // corners too): from the neighbouring bricks where the axis is cut, else the periodic image.
+  // Collective over the bricks.
+  void fill_xy_halo(std::vector<double>& f) const {
+    exchange(0, f);
+    exchange(1, f);
+  }
+  // The z halo layers facing a neighbouring brick (k = -1 below, k = nz above) receive that
+  // brick's owned layer next to the border; the layers facing a wall are left alone.
+  // Collective over the bricks; nothing on a whole grid.
+  void exchange_z(std::vector<double>& f) const { exchange(2, f); }
+  // exchange_z then fill_xy_halo: every halo entry that is not a wall ghost.
   void fill_halo(std::vector<double>& f) const {
     exchange_z(f);
-    fill_periodic(f);
+    fill_xy_halo(f);
   }
 
-  // Sum / maximum over the ranks of a slab's local value (the value itself on a whole grid).
+  // Sum / maximum over the ranks of a brick's local value (the value itself on a whole grid).
   double global_sum(double local) const { return comm_ ? comm_->sum(local) : local; }
   double global_max(double local) const { return comm_ ? comm_->max(local) : local; }
 
@@ -106,8 +120,8 @@ class FluidGrid {
       }
   }
 
-  // Global sum / maximum of fn(i, j, k, idx) over owned i, j and k in [k_begin, k_end): a slab
-  // reduces over the ranks (collective: every slab calls it, with its own range).
+  // Global sum / maximum of fn(i, j, k, idx) over owned i, j and k in [k_begin, k_end): a brick
+  // reduces over the ranks (collective: every brick calls it, with its own range).
   template <class Fn>
   double sum(int k_begin, int k_end, Fn&& fn) const {
     const int nxl = n_[0], nyl = n_[1];
@@ -137,17 +151,26 @@ class FluidGrid {
   }
 
  private:
+  // The halo layers of f across the two faces normal to d (every entry of the other two axes,
+  // halo included): a copy of the neighbour's layer next to the border, or the periodic image
+  // when the axis is not cut, nothing at a wall.
+  void exchange(int d, std::vector<double>& f) const;
+  void copy_layer(int d, const std::vector<double>& f, int layer, double* out) const;
+  void paste_layer(int d, std::vector<double>& f, int layer, const double* in) const;
+  std::size_t layer_size(int d) const { return storage_ / static_cast<std::size_t>(n_[d] + 2); }
+
   std::array<int, 3> n_;
   std::array<double, 3> L_, h_;
   std::array<std::size_t, 3> stride_;
   std::size_t storage_;
   bool parallel_;  // OpenMP only where a sweep is long enough to pay for the threads
   std::array<int, 3> offset_{0, 0, 0};
-  int nz_whole_ = 0;
-  int below_ = -1, above_ = -1;
+  std::array<int, 3> n_whole_{0, 0, 0};
+  Neighbours neighbour_{{{0, 0}, {0, 0}, {-1, -1}}};
+  bool cut_[3] = {false, false, false};
   const Comm* comm_ = nullptr;
-  std::vector<int> partners_;                              // below and/or above
-  mutable std::vector<std::vector<double>> send_, recv_;   // exchange_z's plane buffers
+  std::array<std::vector<int>, 3> partners_;                       // distinct neighbours per axis
+  mutable std::vector<std::vector<double>> send_, recv_;          // exchange's layer buffers
 };
 
 }  // namespace slurry

@@ -25,8 +25,8 @@ void validate(const FluidParams& p) {
   if (!(std::isfinite(p.density) && p.density > 0))
     throw InputError("fluid.density", fmt::format("{:g}", p.density), "a positive density (kg/m^3)");
   if (!finite(p.gravity)) throw InputError("fluid.gravity", vec_str(p.gravity), "three finite numbers (m/s^2)");
-  if (p.partition != "auto" && p.partition != "whole" && p.partition != "z-slabs")
-    throw InputError("fluid.partition", p.partition, "\"auto\", \"whole\" or \"z-slabs\"");
+  if (p.partition != "auto" && p.partition != "whole" && p.partition != "bricks" && p.partition != "z-slabs")
+    throw InputError("fluid.partition", p.partition, "\"auto\", \"whole\", \"bricks\" or \"z-slabs\"");
   if (!finite(p.top_wall_velocity) || p.top_wall_velocity.z != 0.0)
     throw InputError("domain.wall_velocity", vec_str(p.top_wall_velocity),
                      "finite, in the wall plane (z-component 0)");

@@ -22,10 +22,13 @@ struct FluidParams {
   double momentum_tolerance = 1e-12;       // fluid.momentum_tolerance
   double pressure_tolerance = 1e-12;       // fluid.pressure_tolerance
   int max_iterations = 20000;              // fluid.max_iterations (per linear solve)
-  std::string partition = "auto";          // fluid.partition: "auto", "whole" or "z-slabs" (several ranks)
+  std::string partition = "auto";          // fluid.partition: "auto", "whole", "bricks" or "z-slabs" (several ranks)
+  // The particles' domain decomposition px x py x pz (domain.decomposition, as chosen for the
+  // run): "bricks" and "auto" cut the grid like it. {0, 0, 0}: not given (z-slabs).
+  std::array<int, 3> bricks{0, 0, 0};
 };
 
-// fluid.partition = "auto" cuts the grid into z-slabs from this many cells per rank on. Below it
+// fluid.partition = "auto" cuts the grid like the particles from this many cells per rank on. Below it
 // each rank solves the whole (small) grid: the slabs' solves synchronise the ranks a few hundred
 // times per fluid step (every CG iteration's reductions and halo swaps), which costs more than
 // the redundant work on a small grid (docs/mpi.md, stage 2: a 2 x 2 x 12 grid on 2 ranks of a

@@ -43,23 +43,61 @@ void make_uniform(FluidFields& f, std::size_t n) {
 
 namespace {
 
-// Rank r of `comm` gets the layers [r nz / N, (r + 1) nz / N) (at least one each); the whole grid
-// when there is one rank, fewer layers than ranks, fluid.partition = "whole", or "auto" on a grid
-// of fewer than kAutoPartitionCellsPerRank cells per rank.
-FluidGrid rank_slab(const FluidGrid& whole, const Comm& comm, const std::string& partition) {
-  const int ranks = comm.size(), r = comm.rank(), nz = whole.nz();
-  if (ranks < 2 || nz < ranks || partition == "whole") return whole;
-  const long cells = static_cast<long>(whole.nx()) * whole.ny() * nz;
+// This rank's part of the grid (docs/mpi.md, "Fluid"). The whole grid on one rank, with
+// fluid.partition = "whole", and with "auto" below kAutoPartitionCellsPerRank cells per rank.
+// Otherwise bricks: like the particles' decomposition p.bricks ("bricks"; "auto" where every axis
+// has at least as many cells as bricks), or z-slabs ("z-slabs", or "auto" where the particles'
+// bricks do not fit the grid; the whole grid where there are fewer z-layers than ranks). Along
+// each axis brick b of p holds the cells [b n / p, (b + 1) n / p); rank = bx + px (by + py bz), as
+// for the particles, so that with n a multiple of p a rank's cells are its particles' brick.
+FluidGrid rank_part(const FluidGrid& whole, const Comm& comm, const FluidParams& params, std::array<int, 3>& parts) {
+  const int ranks = comm.size(), r = comm.rank();
+  parts = {1, 1, 1};
+  const std::string& partition = params.partition;
+  if (ranks < 2 || partition == "whole") return whole;
+  const std::array<int, 3> n = {whole.nx(), whole.ny(), whole.nz()};
+  const long cells = static_cast<long>(n[0]) * n[1] * n[2];
   if (partition == "auto" && cells < kAutoPartitionCellsPerRank * ranks) return whole;
-  const auto layer = [&](int q) { return static_cast<int>(static_cast<long long>(q) * nz / ranks); };
-  return FluidGrid::slab(whole, layer(r), layer(r + 1), comm, r > 0 ? r - 1 : -1, r + 1 < ranks ? r + 1 : -1);
+  std::array<int, 3> p = params.bricks;
+  if (p[0] <= 0) p = {1, 1, ranks};  // no particle decomposition given: z-slabs
+  const bool fits = p[0] * p[1] * p[2] == ranks && p[0] <= n[0] && p[1] <= n[1] && p[2] <= n[2];
+  if (partition == "bricks" && !fits)
+    throw InputError("fluid.partition", "\"bricks\"",
+                     fmt::format("a grid with at least as many cells as bricks along each axis: domain.cells = [{}, {}, "
+                                 "{}], domain.decomposition = [{}, {}, {}] (or fluid.partition = \"z-slabs\" / \"whole\")",
+                                 n[0], n[1], n[2], p[0], p[1], p[2]));
+  if (partition == "z-slabs" || !fits) {
+    if (n[2] < ranks) return whole;
+    p = {1, 1, ranks};
+  }
+  parts = p;
+  const std::array<int, 3> b = {r % p[0], (r / p[0]) % p[1], r / (p[0] * p[1])};
+  const auto rank_of = [&](std::array<int, 3> q) { return q[0] + p[0] * (q[1] + p[1] * q[2]); };
+  std::array<int, 3> lo{}, hi{};
+  FluidGrid::Neighbours nb{};
+  for (int d = 0; d < 3; ++d) {
+    const auto cut = [&](int q) { return static_cast<int>(static_cast<long long>(q) * n[d] / p[d]); };
+    lo[d] = cut(b[d]);
+    hi[d] = cut(b[d] + 1);
+    for (int s = 0; s < 2; ++s) {
+      std::array<int, 3> q = b;
+      q[d] += s == 0 ? -1 : 1;
+      if (d == 2 && (q[2] < 0 || q[2] >= p[2])) {
+        nb[d][s] = -1;  // a wall
+        continue;
+      }
+      q[d] = (q[d] + p[d]) % p[d];  // x and y: across the periodic face
+      nb[d][s] = rank_of(q);
+    }
+  }
+  return FluidGrid::brick(whole, lo, hi, comm, nb);
 }
 
 }  // namespace
 
 FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver, const Comm& comm)
     : params_((validate(params), params)), whole_grid_(params.box_size, params.cells),
-      grid_(rank_slab(whole_grid_, comm, params.partition)),
+      grid_(rank_part(whole_grid_, comm, params, parts_)),
       pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<JacobiPcgPressureSolver>()) {
   const std::size_t n = grid_.storage_size();
   make_uniform(f_, n);
@@ -80,24 +118,33 @@ FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolv
   }
 }
 
+std::string FluidSolver::describe_partition() const {
+  const std::string cells = fmt::format("{} x {} x {} cells", whole_grid_.nx(), whole_grid_.ny(), whole_grid_.nz());
+  if (!partitioned()) return cells + ", whole on every rank";
+  const int cut = (parts_[0] > 1) + (parts_[1] > 1) + (parts_[2] > 1);
+  const char* kind = cut > 1 ? "bricks" : parts_[2] > 1 ? "z-slabs" : parts_[1] > 1 ? "y-slabs" : "x-slabs";
+  return fmt::format("{} in {} x {} x {} {}", cells, parts_[0], parts_[1], parts_[2], kind);
+}
+
 void FluidSolver::assemble() {
   if (!partitioned()) return;
   const FluidGrid& g = grid_;
   const FluidGrid& w = whole_grid_;
-  // Every rank puts its owned planes (x/y halo included) into a zeroed whole-size buffer; one
-  // sum over the ranks then gives every rank every plane (x + 0 is exact).
-  const std::size_t plane = g.stride(2), mine = plane * static_cast<std::size_t>(g.nz());
-  const std::size_t at = plane * static_cast<std::size_t>(g.k_offset()), whole = plane * static_cast<std::size_t>(w.nz());
+  // Every rank puts its owned cells into a zeroed whole-size buffer; one sum over the ranks then
+  // gives every rank every cell (x + 0 is exact); the halos are filled on the whole grid.
+  const std::size_t whole = w.storage_size();
+  const int i0 = g.offset(0), j0 = g.offset(1), k0 = g.offset(2);
   std::vector<double> buf(4 * whole, 0.0);
   const std::vector<double>* src[4] = {&f_.velocity[0], &f_.velocity[1], &f_.velocity[2], &f_.pressure};
   std::vector<double>* dst[4] = {&whole_.velocity[0], &whole_.velocity[1], &whole_.velocity[2], &whole_.pressure};
-  for (int q = 0; q < 4; ++q)
-    std::copy_n(src[q]->begin() + static_cast<std::ptrdiff_t>(g.index(-1, -1, 0)), mine,
-                buf.begin() + static_cast<std::ptrdiff_t>(q * whole + at));
+  for (int q = 0; q < 4; ++q) {
+    double* out = buf.data() + static_cast<std::size_t>(q) * whole;
+    const std::vector<double>& in = *src[q];
+    g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) { out[w.index(i0 + i, j0 + j, k0 + k)] = in[P]; });
+  }
   g.comm()->sum(buf);
   for (int q = 0; q < 4; ++q)
-    std::copy_n(buf.begin() + static_cast<std::ptrdiff_t>(q * whole), whole,
-                dst[q]->begin() + static_cast<std::ptrdiff_t>(w.index(-1, -1, 0)));
+    std::copy_n(buf.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(q) * whole), whole, dst[q]->begin());
   for (int d = 0; d < 3; ++d) fill_velocity_halo(w, d, whole_.velocity[d], 0.0, params_.top_wall_velocity[d]);
   fill_cell_halo(w, whole_.pressure);
 }
@@ -112,25 +159,74 @@ std::vector<std::vector<double>*> FluidSolver::storage_arrays() {
   return v;
 }
 
+namespace {
+
+// The entries of the whole grid a brick contributes to a gathered array: its owned cells, and
+// beyond each face that is the whole grid's boundary the halo layer there (the wall ghosts in z,
+// the periodic images in x and y), so that the bricks tile the whole array, halo included.
+// Inclusive whole-grid index ranges [lo[d], hi[d]].
+struct GatherBlock {
+  std::array<int, 3> lo, hi;
+  std::size_t size() const {
+    std::size_t s = 1;
+    for (int d = 0; d < 3; ++d) s *= static_cast<std::size_t>(hi[d] - lo[d] + 1);
+    return s;
+  }
+};
+
+GatherBlock gather_block(const FluidGrid& g) {
+  GatherBlock b;
+  for (int d = 0; d < 3; ++d) {
+    b.lo[d] = g.offset(d) == 0 ? -1 : g.offset(d);
+    b.hi[d] = g.offset(d) + g.n(d) == g.n_whole(d) ? g.n_whole(d) : g.offset(d) + g.n(d) - 1;
+  }
+  return b;
+}
+
+}  // namespace
+
 std::unique_ptr<FluidSolver> FluidSolver::gather_whole() const {
   if (!partitioned()) return nullptr;
   const FluidGrid& g = grid_;
+  const FluidGrid& w = whole_grid_;
   const Comm& comm = *g.comm();
   auto whole = comm.root() ? std::make_unique<FluidSolver>(params_) : nullptr;
   std::vector<std::vector<double>*> mine = const_cast<FluidSolver*>(this)->storage_arrays(), into;
   if (whole) into = whole->storage_arrays();
-  // The slabs' planes in rank order are the whole array's planes: the bottom slab adds its
-  // ghost plane below, the top slab its plane above.
-  const std::size_t plane = g.stride(2);
-  const int k_first = g.bottom_wall() ? -1 : 0, k_last = g.top_wall() ? g.nz() : g.nz() - 1;
-  const std::size_t from = g.index(-1, -1, k_first), count = plane * static_cast<std::size_t>(k_last - k_first + 1);
+  // Each brick sends its block (gather_block) behind a header of its six bounds; rank 0 puts
+  // the blocks in place, which makes every entry of the whole array, halo included.
+  const GatherBlock blk = gather_block(g);
+  std::vector<double> msg(6 + blk.size());
   for (std::size_t q = 0; q < mine.size(); ++q) {
     if (mine[q]->size() != g.storage_size()) throw RuntimeFailure("fluid solver: a work array out of shape, cannot gather");
-    std::vector<double> all = comm.gather(std::span<const double>(mine[q]->data() + from, count), 0);
-    if (whole) {
-      if (all.size() != whole_grid_.storage_size()) throw RuntimeFailure("fluid solver: the slabs do not make the grid");
-      *into[q] = std::move(all);
+    for (int d = 0; d < 3; ++d) {
+      msg[2 * d] = blk.lo[d];
+      msg[2 * d + 1] = blk.hi[d];
     }
+    std::size_t m = 6;
+    for (int k = blk.lo[2]; k <= blk.hi[2]; ++k)
+      for (int j = blk.lo[1]; j <= blk.hi[1]; ++j)
+        for (int i = blk.lo[0]; i <= blk.hi[0]; ++i)
+          msg[m++] = (*mine[q])[g.index(i - g.offset(0), j - g.offset(1), k - g.offset(2))];
+    const std::vector<double> all = comm.gather(msg, 0);
+    if (!whole) continue;
+    std::vector<double>& out = *into[q];
+    std::size_t at = 0, filled = 0;
+    for (int r = 0; r < comm.size(); ++r) {
+      if (at + 6 > all.size()) throw RuntimeFailure("fluid solver: the bricks do not make the grid");
+      GatherBlock b;
+      for (int d = 0; d < 3; ++d) {
+        b.lo[d] = static_cast<int>(all[at + 2 * d]);
+        b.hi[d] = static_cast<int>(all[at + 2 * d + 1]);
+      }
+      at += 6;
+      for (int k = b.lo[2]; k <= b.hi[2]; ++k)
+        for (int j = b.lo[1]; j <= b.hi[1]; ++j)
+          for (int i = b.lo[0]; i <= b.hi[0]; ++i) out[w.index(i, j, k)] = all[at++];
+      filled += b.size();
+    }
+    if (filled != w.storage_size() || at != all.size())
+      throw RuntimeFailure("fluid solver: the bricks do not make the grid");
   }
   if (whole) {
     whole->phase_set_ = phase_set_;
@@ -150,12 +246,16 @@ void FluidSolver::adopt_whole(const FluidSolver& w) {
       throw InputError("--restart", "the checkpoint",
                        fmt::format("does not fit this case: a fluid array has {} entries, expected {}", from[q]->size(), nw));
   if (partitioned()) {
+    // This brick's entries, halo included: the whole grid's entries around its cells (the
+    // neighbours' layers, the wall ghosts, the periodic images), as a halo exchange leaves them.
     const FluidGrid& g = grid_;
-    const std::size_t plane = g.stride(2), count = plane * static_cast<std::size_t>(g.nz() + 2);
-    const std::size_t at = whole_grid_.index(-1, -1, g.k_offset() - 1);  // the planes k0 - 1 .. k0 + nz
+    const int i0 = g.offset(0), j0 = g.offset(1), k0 = g.offset(2);
     for (std::size_t q = 0; q < from.size(); ++q) {
-      to[q]->assign(from[q]->begin() + static_cast<std::ptrdiff_t>(at),
-                    from[q]->begin() + static_cast<std::ptrdiff_t>(at + count));
+      std::vector<double>& out = *to[q];
+      const std::vector<double>& in = *from[q];
+      for (int k = -1; k <= g.nz(); ++k)
+        for (int j = -1; j <= g.ny(); ++j)
+          for (int i = -1; i <= g.nx(); ++i) out[g.index(i, j, k)] = in[whole_grid_.index(i0 + i, j0 + j, k0 + k)];
     }
     whole_ = w.f_;
   } else {
@@ -182,10 +282,10 @@ void FluidSolver::set_phase_fields(std::span<const double> eps, std::span<const 
     if (!finite3(solid[c]))
       throw InputError(cell_key("solid_velocity", whole_grid_, c), "non-finite", "finite (m/s)");
   }
-  // The packed input is the whole grid's; a slab takes its layers (k0 + k).
-  const int k0 = grid_.k_offset();
+  // The packed input is the whole grid's; a brick takes its cells (i0 + i, j0 + j, k0 + k).
+  const int i0 = grid_.offset(0), j0 = grid_.offset(1), k0 = grid_.offset(2);
   grid_.for_each(0, grid_.nz(), [&](int i, int j, int k, std::size_t P) {
-    const std::size_t c = whole_grid_.packed_index(i, j, k0 + k);
+    const std::size_t c = whole_grid_.packed_index(i0 + i, j0 + j, k0 + k);
     f_.void_fraction[P] = eps[c];
     f_.drag_coefficient[P] = drag[c];
     f_.solid_velocity[0][P] = solid[c].x;
@@ -214,7 +314,7 @@ void FluidSolver::set_phase_fields(std::span<const double> eps, std::span<const 
 }
 
 void FluidSolver::set_uniform_phase(double eps, double drag, Vec3 solid) {
-  const std::size_t n = grid_.owned_cells();
+  const std::size_t n = whole_grid_.owned_cells();  // the setters take the whole grid's cells
   std::vector<double> e(n, eps), b(n, drag);
   std::vector<Vec3> u(n, solid);
   set_phase_fields(e, b, u);
@@ -227,9 +327,9 @@ void FluidSolver::set_body_force(std::span<const Vec3> force) {
                      fmt::format("one value per fluid cell ({})", n));
   for (std::size_t c = 0; c < n; ++c)
     if (!finite3(force[c])) throw InputError(cell_key("body_force", whole_grid_, c), "non-finite", "finite (N/m^3)");
-  const int k0 = grid_.k_offset();
+  const int i0 = grid_.offset(0), j0 = grid_.offset(1), k0 = grid_.offset(2);
   grid_.for_each(0, grid_.nz(), [&](int i, int j, int k, std::size_t P) {
-    const std::size_t c = whole_grid_.packed_index(i, j, k0 + k);
+    const std::size_t c = whole_grid_.packed_index(i0 + i, j0 + j, k0 + k);
     f_.body_force[0][P] = force[c].x;
     f_.body_force[1][P] = force[c].y;
     f_.body_force[2][P] = force[c].z;

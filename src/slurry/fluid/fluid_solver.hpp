@@ -12,18 +12,21 @@
 // the new velocity satisfy the discrete Eq. (1) to the pressure solver's tolerance.
 //
 // Distributed runs (docs/mpi.md, stage 2): given a communicator of several ranks, the solver
-// cuts the grid into z-slabs, one per rank in rank order (rank r: layers [r nz/N, (r+1) nz/N)),
-// and step() works on its own slab only: every stencil after a halo exchange with the slabs
-// above and below (boundary_conditions.hpp), the two linear solves' dot products and norms
-// reduced over the ranks. The readers (grid(), fields(), velocity_at, cell_velocity, z_profile)
-// see the whole grid: after each step the slabs' velocity and pressure are assembled on every
-// rank (the phase fields come whole from the coupling already), so that the coupling, the
-// outputs and the particles' points read any cell. With more ranks than z-layers the grid stays
-// whole and every rank solves it (stage 1).
+// cuts the grid into bricks, one per rank, like the particles' domain decomposition
+// (FluidParams::bricks; rank r = bx + px (by + py bz) holds the cells [b n/p, (b+1) n/p) along
+// each axis) or into z-slabs (fluid.partition), and step() works on its own brick only: every
+// stencil after a halo exchange with the neighbouring bricks (boundary_conditions.hpp), the two
+// linear solves' dot products and norms reduced over the ranks. The readers (grid(), fields(),
+// velocity_at, cell_velocity, z_profile) see the whole grid: after each step the bricks'
+// velocity and pressure are assembled on every rank (the phase fields come whole from the
+// coupling already), so that the coupling, the outputs and the particles' points read any cell.
+// With more ranks than cells along an axis that would be cut the grid falls back to z-slabs,
+// then to the whole grid on every rank (stage 1).
 #include <array>
 #include <functional>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "slurry/core/comm.hpp"
@@ -51,21 +54,23 @@ struct FluidZProfile {
 class FluidSolver {
  public:
   // Validates the parameters (InputError). The pressure solver defaults to Jacobi-PCG.
-  // On a communicator of several ranks (collective over them) the grid is cut into z-slabs.
+  // On a communicator of several ranks (collective over them) the grid is cut into bricks.
   explicit FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver = nullptr,
                        const Comm& comm = Comm::self());
 
-  // The whole grid and fields (on a slab: the copy assembled after the last step).
+  // The whole grid and fields (on a brick: the copy assembled after the last step).
   const FluidGrid& grid() const { return whole_grid_; }
   const FluidParams& params() const { return params_; }
   const FluidFields& fields() const { return grid_.partitioned() ? whole_ : f_; }
-  // This rank's part: a slab of grid() when partitioned, else grid() itself.
+  // This rank's part: a brick of grid() when partitioned, else grid() itself.
   bool partitioned() const { return grid_.partitioned(); }
-  const FluidGrid& slab_grid() const { return grid_; }
+  const FluidGrid& local_grid() const { return grid_; }
+  // "7 x 7 x 33 cells, whole on every rank" or "... in 2 x 1 x 1 x-slabs" (the run's log).
+  std::string describe_partition() const;
 
   // A distributed checkpoint in the one-rank layout. gather_whole (collective) returns on rank 0
   // an unpartitioned solver holding the whole state, every array as one rank would hold it
-  // (null on the other ranks); adopt_whole takes this rank's slab of such a state (no
+  // (null on the other ranks); adopt_whole takes this rank's brick of such a state (no
   // communication). Throws InputError if the arrays do not fit the grid.
   std::unique_ptr<FluidSolver> gather_whole() const;
   void adopt_whole(const FluidSolver& whole);
@@ -113,12 +118,13 @@ class FluidSolver {
  private:
   void update_phase_coefficients(double dt);
   void update_mixture_velocity();
-  void assemble();  // a slab: the whole velocity and pressure into whole_ on every rank
+  void assemble();  // a brick: the whole velocity and pressure into whole_ on every rank
   std::vector<std::vector<double>*> storage_arrays();  // every grid-sized array, in one order
 
   FluidParams params_;
   FluidGrid whole_grid_;
-  FluidGrid grid_;   // this rank's slab, or the whole grid
+  std::array<int, 3> parts_{1, 1, 1};  // the bricks along x, y, z (1, 1, 1: whole); set by grid_'s initialiser
+  FluidGrid grid_;   // this rank's brick, or the whole grid
   FluidFields f_;    // on grid_
   FluidFields whole_;  // on whole_grid_, only when partitioned
   std::unique_ptr<PressureSolver> pressure_solver_;

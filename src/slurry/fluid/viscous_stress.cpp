@@ -129,7 +129,7 @@ double wall_shear_stress(const FluidGrid& g, int d, bool top, double eta_e, cons
   const Strides st(g);
   const std::size_t sd = st.s[d], sz = st.s[2];
   const int k = top ? g.nz() - 1 : 0;
-  // Only the slab holding the wall sums its layer; every slab takes part in the reduction.
+  // Only the bricks holding the wall sum their layer; every brick takes part in the reduction.
   const int k_end = (top ? g.top_wall() : g.bottom_wall()) ? k + 1 : k;
   const double hz = st.h[2], hd = st.h[d];
   const double total = g.sum(k, k_end, [&](int, int, int, std::size_t P0) {
@@ -138,7 +138,7 @@ double wall_shear_stress(const FluidGrid& g, int d, bool top, double eta_e, cons
     const double gu = (u[d][P + sz] - u[d][P]) / hz + (u[2][P + sz] - u[2][P + sz - sd]) / hd;
     return eta_e * gv + edge_average(ex, P, sd, sz) * gu;
   });
-  return total / static_cast<double>(g.nx() * g.ny());  // x and y are never cut
+  return total / (static_cast<double>(g.n_whole(0)) * g.n_whole(1));  // the whole wall's faces
 }
 
 }  // namespace slurry

@@ -14,6 +14,7 @@
 #include "slurry/core/comm.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/core/parallel.hpp"
+#include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/io/atomic_file.hpp"
 #include "slurry/io/pvd_collection.hpp"
 #include "slurry/io/run_outputs.hpp"
@@ -224,8 +225,9 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
     std::cerr << fmt::format("slurry: {} particles, {} steps of {:.3g} s ({:.4g} strain), {} thread(s)\n",
                              sim.global_particles(), total_steps, dt, c.run.strain, threads);
   if (comm.distributed() && progress)
-    std::cerr << fmt::format("slurry: {} MPI ranks, domain decomposition {}\n", comm.size(),
-                             sim.halo()->decomposition().describe());
+    std::cerr << fmt::format("slurry: {} MPI ranks, domain decomposition {}{}\n", comm.size(),
+                             sim.halo()->decomposition().describe(),
+                             sim.fluid() ? ", fluid grid " + sim.fluid()->describe_partition() : std::string());
 
   const long first_step = acc.step + 1;
   std::string stopped_by;  // why the loop stopped early (a signal, --stop-after-steps)

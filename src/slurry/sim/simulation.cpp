@@ -176,7 +176,8 @@ Simulation::Simulation(const Case& c, const Packing& packing, const Comm& comm) 
     fp.bg_D = c.fluid.bg_D;
     fp.bg_F = c.fluid.bg_F;
     fp.partition = c.fluid.partition;
-    fluid_ = std::make_unique<FluidSolver>(fp, nullptr, comm);  // z-slabs on several ranks
+    if (halo_) fp.bricks = halo_->decomposition().bricks();      // the grid cut like the particles
+    fluid_ = std::make_unique<FluidSolver>(fp, nullptr, comm);  // bricks or z-slabs on several ranks
     fluid_->initialise_simple_shear();
     CouplingParams cp;
     cp.void_fraction_relaxation = c.fluid.void_fraction_relaxation;
