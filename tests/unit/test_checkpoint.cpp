@@ -131,10 +131,11 @@ TEST(CheckpointState, LeesEdwardsIsBitIdentical) {
 }
 
 TEST(CheckpointState, ResolvedFluidIsBitIdentical) {
-  // 205: in the middle of a coupling interval (10 DEM steps per fluid step).
+  // 605: in the middle of a coupling interval (10 DEM steps per fluid step), and long enough for
+  // a neighbour rebuild after the checkpoint (rebuilds are judged relative to the shear flow).
   const Case c = tiny_case({"fluid.model=resolved", "fluid.void_fraction_relaxation=10"});
   ASSERT_NE(std::lround(c.fluid.time_step / c.particles.time_step), 1);
-  check_restart_is_bit_identical(c, 205, "resolved");
+  check_restart_is_bit_identical(c, 605, "resolved");
 }
 
 TEST(CheckpointState, CaseDifferencesNameTheKeys) {

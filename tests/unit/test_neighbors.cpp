@@ -6,6 +6,7 @@
 #include <set>
 
 #include "slurry/neighbors/neighbor_list.hpp"
+#include "slurry/particles/integrator.hpp"
 
 using namespace slurry;
 
@@ -92,4 +93,101 @@ TEST(NeighborList, HistoryFollowsThePairAcrossRebuilds) {
       ++checked;
     }
   EXPECT_GT(checked, 50u);
+}
+
+// The rebuild test in the frame streaming with the imposed shear (needs_rebuild_streaming, with
+// kick_drift's displacements relative to the flow): particles stream with u = gamma-dot (z - z_ref)
+// plus their own constant velocities (Gaussian, and a probe pair closing in head-on faster than
+// any other particle moves: a limit twice too loose misses 35 pairs); between rebuilds every pair within the
+// interaction cut-off (brute force, by the minimum image, Lees-Edwards images included) must be
+// listed, with walls (positions wrapped across the periodic x/y faces every 10 steps, as the
+// resolved coupling does) and with Lees-Edwards; and the streaming test must rebuild several times
+// less often than the absolute one on the same motion.
+TEST(NeighborList, StreamingRebuildTestMissesNoPair) {
+  for (bool le : {false, true}) {
+    int builds[2] = {0, 0};
+    for (int streaming = 0; streaming < 2; ++streaming) {
+      Box box;
+      box.set_size({60e-6, 50e-6, 200e-6});
+      box.lees_edwards = le;
+      const double rate = 2000.0, dt = 1e-8, z_ref = le ? 0.5 * box.L.z : 0.0;
+      box.le_velocity = le ? rate * box.L.z : 0.0;
+      ParticleSet p = random_particles(500, box, 11);
+      const double cut = 10.5e-6, skin = 0.5e-6;
+      const double gap = cut + skin * 1.01;  // the probe pair (below), not listed at the start
+      p.x[0] = p.x[1] = 0.5 * box.L.x;
+      p.z[0] = p.z[1] = z_ref + 0.25 * box.L.z;
+      p.y[0] = 0.5 * (box.L.y - gap);
+      p.y[1] = 0.5 * (box.L.y + gap);
+      NeighborBuilder b;
+      b.configure(box, cut, skin);
+      NeighborList l;
+      l.skin = skin;
+      l.cutoff = cut + skin;
+      std::vector<std::uint32_t> order;
+      const std::vector<double> cut2{(cut + skin) * (cut + skin)};
+      std::mt19937_64 rng(5);
+      std::normal_distribution<double> g(0.0, 0.02);  // m/s
+      double t = 0;
+      const auto rebuild = [&] {
+        wrap_into_box(p, box);
+        b.build(p, l, box, cut2, 1, order);
+        l.time0 = t;
+      };
+      rebuild();
+      std::size_t missed = 0, checked = 0;
+      std::vector<double> own(3 * p.size());  // the particles' own velocities
+      for (double& v : own) v = g(rng);
+      // A probe pair just beyond the listing distance, closing in head-on faster than any other
+      // particle moves: it uses up the whole skin at the rebuild limit, so that a limit too loose
+      // lets it inside the cut-off unlisted.
+      const double v_probe = 0.12;
+      own[0] = own[2] = own[3] = own[5] = 0;
+      own[1] = v_probe;
+      own[4] = -v_probe;
+      for (int step = 1; step <= 3000; ++step) {
+        for (std::size_t i = 0; i < p.size(); ++i) {  // by id: rebuilds re-sort the particles
+          const std::size_t k = 3 * static_cast<std::size_t>(p.id[i]);
+          p.vx[i] = rate * (p.z[i] - z_ref) + own[k];
+          p.vy[i] = own[k + 1];
+          p.vz[i] = own[k + 2];
+        }
+        const double strain = rate * (t + dt - l.time0);
+        const std::array<double, 2> st = streaming ? std::array<double, 2>{strain, -strain * z_ref} : std::array<double, 2>{0, 0};
+        const double m2 = kick_drift(p, dt, l.x0, l.y0, l.z0, box.L.x, box.L.y, st);
+        t += dt;
+        if (le) box.le_offset = std::fmod(box.le_velocity * t, box.L.x);
+        if (!le && step % 10 == 0) wrap_into_box(p, box);
+        const bool need = streaming ? NeighborBuilder::needs_rebuild_streaming(m2, strain, l, box)
+                                    : NeighborBuilder::needs_rebuild(m2, l, box);
+        if (need) {
+          rebuild();
+          ++builds[streaming];
+          continue;
+        }
+        if (step % 4 != 0) continue;  // a pair that came too close stays close for many steps
+        const auto have = listed(p, l);
+        for (std::size_t i = 0; i < p.size(); ++i)
+          for (std::size_t j = i + 1; j < p.size(); ++j) {
+            int zs;
+            if (norm(box.minimum_image(p.position(j) - p.position(i), zs)) >= cut) continue;
+            ++checked;
+            const auto key = std::minmax(p.id[i], p.id[j]);
+            if (!have.count({key.first, key.second})) ++missed;
+          }
+      }
+      EXPECT_EQ(missed, 0u) << (le ? "Lees-Edwards" : "walls") << (streaming ? ", streaming" : ", absolute");
+      EXPECT_GT(checked, 10000u);
+    }
+    EXPECT_GE(builds[1], 1) << "the motion must need some rebuilds";
+    EXPECT_LE(3 * builds[1], builds[0]) << (le ? "Lees-Edwards" : "walls") << ": " << builds[1] << " streaming rebuilds, "
+                                        << builds[0] << " absolute";
+  }
+  NeighborList l;
+  l.skin = 0.5e-6;
+  l.cutoff = 11e-6;
+  Box box;
+  box.set_size({60e-6, 50e-6, 200e-6});
+  EXPECT_TRUE(NeighborBuilder::needs_rebuild_streaming(0.0, std::numeric_limits<double>::quiet_NaN(), l, box));
+  EXPECT_FALSE(NeighborBuilder::needs_rebuild_streaming(0.0, 0.0, l, box));
 }

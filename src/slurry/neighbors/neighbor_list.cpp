@@ -101,6 +101,21 @@ bool NeighborBuilder::needs_rebuild(double max_displacement2, const NeighborList
   return lim <= 0 || max_displacement2 > lim * lim;
 }
 
+bool NeighborBuilder::needs_rebuild_streaming(double max_displacement2, double strain, const NeighborList& list,
+                                              const Box& box) {
+  if (!(strain >= 0)) return true;  // build time unknown (NaN): rebuild now
+  // kick_drift folds x-displacements into one period: the streaming since the build must stay
+  // well below half of it (it does: 0.25 Lx is thousands of steps at any rate).
+  if (strain * box.L.z >= 0.25 * box.L.x) return true;
+  double slide = 0;
+  if (box.lees_edwards) {
+    slide = (box.le_offset - list.le_offset0) - strain * box.L.z;
+    slide = std::abs(slide - box.L.x * std::nearbyint(slide / box.L.x));
+  }
+  const double lim = (list.skin - slide - strain * list.cutoff) / (2.0 * (1.0 + strain));
+  return lim <= 0 || max_displacement2 > lim * lim;
+}
+
 void NeighborBuilder::bin(const ParticleSet& p) {
   const std::size_t n = p.size();
   const int ncell = nc_[0] * nc_[1] * nc_[2];

@@ -3,6 +3,7 @@
 // the particle with the lower global id, so a pair's contact history keeps one orientation
 // whatever the particles' storage order; histories are carried across rebuilds by id.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "slurry/domain/box.hpp"
@@ -25,6 +26,9 @@ struct NeighborList {
   std::vector<double> reach2;
   std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
   double le_offset0 = 0;            // Lees-Edwards offset at the last build
+  // Simulation time of the last build (set by the caller; NaN: unknown, e.g. a checkpoint
+  // written before it was kept, until the next build), for needs_rebuild_streaming.
+  double time0 = std::numeric_limits<double>::quiet_NaN();
   double skin = 0;
   double cutoff = 0;               // centre-distance cut-off used for binning (max over pairs)
   std::uint64_t builds = 0;
@@ -50,6 +54,17 @@ class NeighborBuilder {
   bool needs_rebuild(const ParticleSet& p, const NeighborList& list, const Box& box) const;
   // The same test from the largest squared displacement since the build (kick_drift's result).
   static bool needs_rebuild(double max_displacement2, const NeighborList& list, const Box& box);
+  // The test in the frame streaming with the imposed shear u = gamma-dot (z - z_ref) e_x, from the
+  // largest squared displacement relative to it since the build (kick_drift with `streaming`) and
+  // the strain gamma-dot (t - t_build). In that frame a pair's separation changes by the two
+  // particles' own displacements (at most 2m) plus gamma-dot (t - t_build) times their z-distance,
+  // and only pairs closer than the listing distance r_list in z can come into range: a listed-out
+  // pair stays out while 2m (1 + strain) + strain r_list <= skin (less, with Lees-Edwards, the
+  // images' slide beyond the streaming's, which is round-off). Far from the bottom wall a
+  // particle streams many skins between rebuilds; relative to the flow it does not, so a tall box
+  // (Table I's is 1 mm) rebuilds several times less often than with the absolute test.
+  static bool needs_rebuild_streaming(double max_displacement2, double strain, const NeighborList& list,
+                                      const Box& box);
 
   // Re-sorts the particles by cell (spatial locality; `order` returns the permutation so that
   // per-particle arrays held elsewhere can follow), then rebuilds the pair list. `pair_cut`

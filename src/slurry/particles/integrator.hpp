@@ -2,6 +2,8 @@
 // Velocity Verlet with rotation, as LIGGGHTS/LAMMPS and Appendix A: half kick, drift, forces
 // from the positions x_{n+1} and the half-step velocities v_{n+1/2}, half kick.
 #include <algorithm>
+#include <array>
+#include <limits>
 #include <vector>
 
 #include "slurry/core/parallel.hpp"
@@ -58,11 +60,24 @@ inline void half_kick(ParticleSet& p, double dt) {
 // The first half kick and the drift in one pass: v += dt/2 F/m, omega += dt/2 T/I, x += dt v.
 // Positions are NOT wrapped here (wrap_into_box does it at neighbour rebuilds: a particle a
 // fraction of the skin outside the box is still found by the minimum image). Returns the
-// largest squared displacement since (x0, y0, z0), the positions at the last rebuild.
+// largest squared displacement since (x0, y0, z0), the positions at the last rebuild, by the
+// minimum image in x and y when their periods Lx, Ly are given (> 0): the resolved coupling wraps
+// the centres between rebuilds (to bin them), and a particle wrapped across a periodic face has
+// not moved. Without that, every wrap looked like a jump of a box length and forced a rebuild:
+// in Table I's cell a centre crosses an x-face every few steps, and the list was rebuilt at
+// almost every coupling (docs/performance.md, "Rebuilds").
+// With `streaming` = (gamma-dot (t - t_build), u_x(z = 0) (t - t_build)) the displacement is taken
+// relative to the imposed shear flow u = gamma-dot z + u_x(0) along x: x - x0 - (streaming[0] z0 +
+// streaming[1]) (NeighborBuilder::needs_rebuild_streaming explains why that is enough).
 inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                         const std::vector<double>& z0) {
+                         const std::vector<double>& z0, double Lx = 0, double Ly = 0,
+                         std::array<double, 2> streaming = {0.0, 0.0}) {
   const std::size_t n = p.owned();  // ghosts follow their owners
   const double h = 0.5 * dt;
+  // One period at most: a particle moves far less than half a box between rebuilds.
+  const double inf = std::numeric_limits<double>::infinity();
+  const double hx = Lx > 0 ? 0.5 * Lx : inf, hy = Ly > 0 ? 0.5 * Ly : inf;
+  const double sa = streaming[0], sb = streaming[1];
   double max2 = 0;
 #pragma omp parallel if (n >= kParallelThreshold)
   {
@@ -90,7 +105,10 @@ inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x
       x[i] += dt * vx;
       y[i] += dt * vy;
       z[i] += dt * vz;
-      const double dx = x[i] - rx[i], dy = y[i] - ry[i], dz = z[i] - rz[i];
+      double dx = x[i] - rx[i] - (sa * rz[i] + sb), dy = y[i] - ry[i];
+      const double dz = z[i] - rz[i];
+      dx = dx > hx ? dx - Lx : (dx < -hx ? dx + Lx : dx);
+      dy = dy > hy ? dy - Ly : (dy < -hy ? dy + Ly : dy);
       max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
     }
   }

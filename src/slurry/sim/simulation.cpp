@@ -144,6 +144,13 @@ Simulation::Simulation(const Case& c, const Packing& packing, const Comm& comm) 
     p_.vx[i] = flow_.velocity_x(packing.position[i].z);
   }
   n_global_ = n;
+  // Rebuilds judged relative to the imposed shear (advance()): on one rank, and on z-slabs of
+  // ranks, whose bricks span x and y (a particle streaming along x stays in its brick and its
+  // ghosts stay ghosts; x- or y-cut bricks keep the absolute test, which also bounds how far a
+  // particle may stream past a brick face between rebuilds).
+  streaming_rebuilds_ = shear_rate_ > 0 &&
+                        (!halo_ || (halo_->decomposition().bricks()[0] == 1 && halo_->decomposition().bricks()[1] == 1));
+  streaming_z_ref_ = z0;
   if (halo_) {
     // Every rank was given the whole packing: each keeps the particles of its brick.
     wrap_into_box(p_, box_);
@@ -238,6 +245,7 @@ void Simulation::rebuild_neighbors() {
   builder_.sort_by_cell(p_, box_, order_);
   if (halo_) halo_->make_ghosts(p_);
   builder_.list_pairs(p_, list_, box_, pair_cut2_, case_.n_species());
+  list_.time0 = time_;
   if (!box_.lees_edwards) wall_candidates(p_, model_, box_, list_.skin, wall_candidates_);
   if (has_fluid_ && !resolved_) flow_.update_drag_coefficients(p_, beta_);  // beta follows the new order
 }
@@ -296,12 +304,21 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
 void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   auto t = Clock::now();
   if (box_.lees_edwards) box_.le_offset = std::fmod(box_.le_velocity * (time_ + dt_), box_.L.x);
-  double moved2 = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0);
+  // Displacements since the build relative to the imposed shear (NeighborBuilder::
+  // needs_rebuild_streaming): u = gamma-dot (z - z_ref) e_x streams x by strain (z0 - z_ref).
+  const double strain_since_build = streaming_rebuilds_ ? shear_rate_ * (time_ + dt_ - list_.time0) : 0.0;
+  const std::array<double, 2> streaming =
+      streaming_rebuilds_ && strain_since_build >= 0 ? std::array<double, 2>{strain_since_build, -strain_since_build * streaming_z_ref_}
+                                                     : std::array<double, 2>{0.0, 0.0};
+  double moved2 = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0, box_.L.x, box_.L.y, streaming);
   if (halo_) moved2 = comm_->max(moved2);  // every rank rebuilds when any must
   time_ += dt_;
   ++steps_;
   timers_.integration += since(t);
-  if (NeighborBuilder::needs_rebuild(moved2, list_, box_)) {
+  const bool rebuild = streaming_rebuilds_
+                           ? NeighborBuilder::needs_rebuild_streaming(moved2, strain_since_build, list_, box_)
+                           : NeighborBuilder::needs_rebuild(moved2, list_, box_);
+  if (rebuild) {
     rebuild_neighbors();
     timers_.neighbors += since(t);
   } else if (has_fluid_ && !resolved_ && steps_ % coupling_interval_ == 0) {

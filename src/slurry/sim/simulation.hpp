@@ -157,6 +157,8 @@ class Simulation {
   std::vector<std::uint32_t> wall_candidates_;
   double dt_ = 0, shear_rate_ = 0, wall_velocity_ = 0;
   double time_ = 0;
+  bool streaming_rebuilds_ = false;  // neighbour rebuilds judged relative to the imposed shear
+  double streaming_z_ref_ = 0;       // the height where the imposed flow is at rest
   std::int64_t steps_ = 0;
   int coupling_interval_ = 1;
   bool has_fluid_ = true;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <limits>
 
 #include <algorithm>
 #include <optional>
@@ -69,6 +70,15 @@ struct CheckpointAccess {
     ar.array("y0", l.y0);
     ar.array("z0", l.z0);
     ar.value("le_offset0", l.le_offset0);
+    // The build time (for the streaming rebuild test); a checkpoint written before it was kept
+    // has none: NaN, the next step rebuilds.
+    if constexpr (Ar::writing) {
+      ar.array("time0", std::vector<double>{l.time0});
+    } else {
+      std::vector<double> t0;
+      if (ar.has("time0")) ar.array("time0", t0);
+      l.time0 = t0.size() == 1 ? t0[0] : std::numeric_limits<double>::quiet_NaN();
+    }
     ar.value("skin", l.skin);
     ar.value("cutoff", l.cutoff);
     ar.value("builds", l.builds);
@@ -293,6 +303,7 @@ struct CheckpointAccess {
     nl.y0 = w.y;
     nl.z0 = w.z;
     nl.le_offset0 = l.le_offset0;
+    nl.time0 = s.time_;  // x0 are the current positions (a reader of a gathered file rebuilds)
     nl.skin = l.skin;
     nl.cutoff = l.cutoff;
     nl.builds = l.builds;
@@ -366,6 +377,7 @@ struct CheckpointAccess {
     s.builder_.sort_by_cell(p, s.box_, s.order_);
     if (s.halo_) s.halo_->make_ghosts(p);
     s.builder_.list_pairs(p, s.list_, s.box_, s.pair_cut2_, s.case_.n_species());
+    s.list_.time0 = s.time_;
     s.wall_candidates_.clear();
     if (!s.box_.lees_edwards) wall_candidates(p, s.model_, s.box_, s.list_.skin, s.wall_candidates_);
     if (s.has_fluid_ && !s.resolved_) s.flow_.update_drag_coefficients(p, s.beta_);
