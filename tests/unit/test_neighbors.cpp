@@ -102,11 +102,12 @@ TEST(NeighborList, HistoryFollowsThePairAcrossRebuilds) {
 // interaction cut-off (brute force, by the minimum image, Lees-Edwards images included) must be
 // listed, with walls (positions wrapped across the periodic x/y faces every 10 steps, as the
 // resolved coupling does) and with Lees-Edwards; and the streaming test must rebuild several times
-// less often than the absolute one on the same motion.
+// less often than the absolute one on the same motion (and rebuilding only when both fail, as the
+// engine does, no more often than the streaming one alone).
 TEST(NeighborList, StreamingRebuildTestMissesNoPair) {
   for (bool le : {false, true}) {
-    int builds[2] = {0, 0};
-    for (int streaming = 0; streaming < 2; ++streaming) {
+    int builds[3] = {0, 0, 0};
+    for (int streaming = 0; streaming < 3; ++streaming) {  // absolute, streaming, both must fail
       Box box;
       box.set_size({60e-6, 50e-6, 200e-6});
       box.lees_edwards = le;
@@ -154,12 +155,15 @@ TEST(NeighborList, StreamingRebuildTestMissesNoPair) {
         }
         const double strain = rate * (t + dt - l.time0);
         const std::array<double, 2> st = streaming ? std::array<double, 2>{strain, -strain * z_ref} : std::array<double, 2>{0, 0};
-        const double m2 = kick_drift(p, dt, l.x0, l.y0, l.z0, box.L.x, box.L.y, st);
+        double m2_absolute = 0;
+        const double m2 = kick_drift(p, dt, l.x0, l.y0, l.z0, box.L.x, box.L.y, st, &m2_absolute);
         t += dt;
         if (le) box.le_offset = std::fmod(box.le_velocity * t, box.L.x);
         if (!le && step % 10 == 0) wrap_into_box(p, box);
-        const bool need = streaming ? NeighborBuilder::needs_rebuild_streaming(m2, strain, l, box)
-                                    : NeighborBuilder::needs_rebuild(m2, l, box);
+        const bool need = streaming == 0 ? NeighborBuilder::needs_rebuild(m2, l, box)
+                          : streaming == 1 ? NeighborBuilder::needs_rebuild_streaming(m2, strain, l, box)
+                                           : NeighborBuilder::needs_rebuild(m2_absolute, l, box) &&
+                                                 NeighborBuilder::needs_rebuild_streaming(m2, strain, l, box);
         if (need) {
           rebuild();
           ++builds[streaming];
@@ -176,10 +180,11 @@ TEST(NeighborList, StreamingRebuildTestMissesNoPair) {
             if (!have.count({key.first, key.second})) ++missed;
           }
       }
-      EXPECT_EQ(missed, 0u) << (le ? "Lees-Edwards" : "walls") << (streaming ? ", streaming" : ", absolute");
+      EXPECT_EQ(missed, 0u) << (le ? "Lees-Edwards" : "walls") << ", test " << streaming;
       EXPECT_GT(checked, 10000u);
     }
     EXPECT_GE(builds[1], 1) << "the motion must need some rebuilds";
+    EXPECT_LE(builds[2], builds[1]);
     EXPECT_LE(3 * builds[1], builds[0]) << (le ? "Lees-Edwards" : "walls") << ": " << builds[1] << " streaming rebuilds, "
                                         << builds[0] << " absolute";
   }

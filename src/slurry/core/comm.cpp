@@ -96,6 +96,12 @@ long long Comm::sum(long long v) const {
   return v;
 }
 
+void Comm::max(std::span<double> v) const {
+  if (!mpi_ || size_ == 1 || v.empty()) return;
+  check(MPI_Allreduce(MPI_IN_PLACE, v.data(), static_cast<int>(v.size()), MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD),
+        "MPI_Allreduce");
+}
+
 double Comm::max(double v) const {
   if (!mpi_ || size_ == 1) return v;
   check(MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce");
@@ -173,6 +179,7 @@ void Comm::sum(std::span<double>) const {}
 double Comm::sum(double v) const { return v; }
 long long Comm::sum(long long v) const { return v; }
 double Comm::max(double v) const { return v; }
+void Comm::max(std::span<double>) const {}
 bool Comm::any(bool v) const { return v; }
 void Comm::broadcast(std::string&, int) const {}
 void Comm::exchange(std::span<const int> partners, const std::vector<std::vector<double>>&,

@@ -35,6 +35,7 @@ class Comm {
   double sum(double v) const;
   long long sum(long long v) const;
   double max(double v) const;
+  void max(std::span<double> v) const;  // element by element
   bool any(bool v) const;
   void broadcast(std::string& s, int from = 0) const;
 

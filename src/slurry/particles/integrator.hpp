@@ -68,17 +68,19 @@ inline void half_kick(ParticleSet& p, double dt) {
 // almost every coupling (docs/performance.md, "Rebuilds").
 // With `streaming` = (gamma-dot (t - t_build), u_x(z = 0) (t - t_build)) the displacement is taken
 // relative to the imposed shear flow u = gamma-dot z + u_x(0) along x: x - x0 - (streaming[0] z0 +
-// streaming[1]) (NeighborBuilder::needs_rebuild_streaming explains why that is enough).
+// streaming[1]) (NeighborBuilder::needs_rebuild_streaming explains why that is enough); then
+// `absolute2`, if given, receives the largest squared displacement without it (both tests are
+// sufficient, so a list stays valid while either holds).
 inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
                          const std::vector<double>& z0, double Lx = 0, double Ly = 0,
-                         std::array<double, 2> streaming = {0.0, 0.0}) {
+                         std::array<double, 2> streaming = {0.0, 0.0}, double* absolute2 = nullptr) {
   const std::size_t n = p.owned();  // ghosts follow their owners
   const double h = 0.5 * dt;
   // One period at most: a particle moves far less than half a box between rebuilds.
   const double inf = std::numeric_limits<double>::infinity();
   const double hx = Lx > 0 ? 0.5 * Lx : inf, hy = Ly > 0 ? 0.5 * Ly : inf;
   const double sa = streaming[0], sb = streaming[1];
-  double max2 = 0;
+  double max2 = 0, max2a = 0;
 #pragma omp parallel if (n >= kParallelThreshold)
   {
     const KickArrays a(p);  // per thread (see half_kick)
@@ -92,7 +94,7 @@ inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x
     // `simd`: iterations are independent (a caller passing x0 = p.x has only a dependence within
     // one iteration, kept in order), and the max reduction is exact in any order, so the loop
     // may use packed instructions without changing a bit of the result.
-#pragma omp for simd schedule(static) reduction(max : max2)
+#pragma omp for simd schedule(static) reduction(max : max2, max2a)
     for (std::size_t i = 0; i < n; ++i) {
       const double im = a.inv_mass[i] * h, ii = a.inv_inertia[i] * h;
       const double vx = a.vx[i] + im * a.fx[i], vy = a.vy[i] + im * a.fy[i], vz = a.vz[i] + im * a.fz[i];
@@ -105,13 +107,17 @@ inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x
       x[i] += dt * vx;
       y[i] += dt * vy;
       z[i] += dt * vz;
-      double dx = x[i] - rx[i] - (sa * rz[i] + sb), dy = y[i] - ry[i];
+      double dx = x[i] - rx[i], dy = y[i] - ry[i];
       const double dz = z[i] - rz[i];
       dx = dx > hx ? dx - Lx : (dx < -hx ? dx + Lx : dx);
       dy = dy > hy ? dy - Ly : (dy < -hy ? dy + Ly : dy);
-      max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
+      const double yz2 = dy * dy + dz * dz;
+      max2a = std::max(max2a, dx * dx + yz2);
+      const double dxs = dx - (sa * rz[i] + sb);
+      max2 = std::max(max2, dxs * dxs + yz2);
     }
   }
+  if (absolute2) *absolute2 = max2a;
   return max2;
 }
 

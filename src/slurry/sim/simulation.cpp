@@ -310,14 +310,17 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   const std::array<double, 2> streaming =
       streaming_rebuilds_ && strain_since_build >= 0 ? std::array<double, 2>{strain_since_build, -strain_since_build * streaming_z_ref_}
                                                      : std::array<double, 2>{0.0, 0.0};
-  double moved2 = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0, box_.L.x, box_.L.y, streaming);
-  if (halo_) moved2 = comm_->max(moved2);  // every rank rebuilds when any must
+  double moved2[2] = {0, 0};  // relative to the streaming (if used), absolute
+  moved2[0] = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0, box_.L.x, box_.L.y, streaming, &moved2[1]);
+  if (halo_) comm_->max(moved2);  // every rank rebuilds when any must
   time_ += dt_;
   ++steps_;
   timers_.integration += since(t);
-  const bool rebuild = streaming_rebuilds_
-                           ? NeighborBuilder::needs_rebuild_streaming(moved2, strain_since_build, list_, box_)
-                           : NeighborBuilder::needs_rebuild(moved2, list_, box_);
+  // Either test alone keeps the list complete: rebuild only when both fail (the absolute one
+  // holds longer while the particles do not yet stream, e.g. a dry bed starting at rest).
+  const bool rebuild = NeighborBuilder::needs_rebuild(moved2[1], list_, box_) &&
+                       (!streaming_rebuilds_ ||
+                        NeighborBuilder::needs_rebuild_streaming(moved2[0], strain_since_build, list_, box_));
   if (rebuild) {
     rebuild_neighbors();
     timers_.neighbors += since(t);
