@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -43,6 +44,24 @@ TEST(Repulsion, InlineExpWithinTwoUlpOfLibm) {
   EXPECT_EQ(fast_math::exp(-800.0), std::exp(-800.0));
   EXPECT_EQ(fast_math::exp(800.0), std::numeric_limits<double>::infinity());
   EXPECT_TRUE(std::isnan(fast_math::exp(std::numeric_limits<double>::quiet_NaN())));
+}
+
+// The packed pair pass's two-lane exp: each lane bit-identical to the scalar fast_math::exp
+// (the same operations), also when a lane leaves the fast path.
+TEST(Repulsion, TwoLaneExpBitIdenticalToScalar) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> kernel(-12.0, 2.0), wide(-720.0, 720.0);
+  const double special[] = {0.0, -0.0, 700.0, -700.0, 700.5, -745.0, 800.0, -800.0,
+                            std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(),
+                            -std::numeric_limits<double>::infinity()};
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int k = 0; k < 200000; ++k) {
+    const double x0 = k % 3 ? kernel(rng) : wide(rng);
+    const double x1 = k % 1000 == 0 ? special[(k / 1000) % 11] : (k % 2 ? kernel(rng) : wide(rng));
+    const simd2::v2d e = fast_math::exp_lanes(simd2::v2d{x0, x1});
+    ASSERT_TRUE(same(e[0], fast_math::exp(x0))) << x0;
+    ASSERT_TRUE(same(e[1], fast_math::exp(x1))) << x1;
+  }
 }
 
 TEST(Repulsion, PairLoopGivesEquationThirtyFive) {

@@ -18,6 +18,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "slurry/core/simd2.hpp"
+
 namespace slurry::fast_math {
 
 namespace detail {
@@ -38,6 +40,14 @@ inline ExpTable make_exp_table() {
 }
 inline const ExpTable kExpTable = make_exp_table();
 
+// The reduction's constants (shared by exp and exp_lanes, which must do the same operations).
+inline constexpr double kInvLn2N = 0x1.71547652b82fep0 * kExpN;  // 32 / ln 2
+inline constexpr double kShift = 0x1.8p52;                       // rounds to an integer in the low bits
+// ln2/32 in two parts; the first has 17 trailing zero bits, so k * kLn2HiN is exact for
+// |k| < 2^17 (|x| <= 700 gives |k| < 32,400).
+inline constexpr double kLn2HiN = 0x1.62e42fefa0000p-1 / kExpN;
+inline constexpr double kLn2LoN = 0x1.cf79abc9e3b3ap-40 / kExpN;
+
 }  // namespace detail
 
 // e^x. Arguments beyond |x| = 700 (overflow, underflow, subnormal results), NaN and infinities
@@ -45,12 +55,6 @@ inline const ExpTable kExpTable = make_exp_table();
 inline double exp(double x) {
   if (!(std::abs(x) <= 700.0)) return std::exp(x);
   using namespace detail;
-  constexpr double kInvLn2N = 0x1.71547652b82fep0 * kExpN;  // 32 / ln 2
-  constexpr double kShift = 0x1.8p52;                       // rounds to an integer in the low bits
-  // ln2/32 in two parts; the first has 17 trailing zero bits, so k * kLn2HiN is exact for
-  // |k| < 2^17 (|x| <= 700 gives |k| < 32,400).
-  constexpr double kLn2HiN = 0x1.62e42fefa0000p-1 / kExpN;
-  constexpr double kLn2LoN = 0x1.cf79abc9e3b3ap-40 / kExpN;
   const double kd_shifted = x * kInvLn2N + kShift;
   const std::uint64_t ki = std::bit_cast<std::uint64_t>(kd_shifted);
   const double kd = kd_shifted - kShift;  // k = round(32 x / ln2), exactly
@@ -60,6 +64,28 @@ inline double exp(double x) {
   const double p = r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
   const std::uint64_t sbits = kExpTable.scale_bits[ki % kExpN] + (ki << (52 - kExpBits));
   const double scale = std::bit_cast<double>(sbits);  // 2^m 2^(j/32)
+  return scale + scale * p;
+}
+
+// exp() of two lanes at once for the packed pair kernel: the same operations in the same order,
+// lane by lane, so each lane is bit-identical to exp() (tests/unit/test_repulsion.cpp). If a
+// lane is outside the fast path, both go through exp().
+inline simd2::v2d exp_lanes(simd2::v2d x) {
+  using namespace detail;
+  using simd2::v2d;
+  using simd2::v2u;
+  const v2d lim{700.0, 700.0};
+  const v2d ax = (v2d)((v2u)x & 0x7fffffffffffffffull);  // |x|: the sign bit cleared
+  if (simd2::lanes(ax <= lim) != 3) return v2d{exp(x[0]), exp(x[1])};  // NaN compares false
+  const v2d kd_shifted = x * kInvLn2N + kShift;
+  const v2u ki = (v2u)kd_shifted;
+  const v2d kd = kd_shifted - kShift;
+  const v2d r = (x - kd * kLn2HiN) - kd * kLn2LoN;
+  const v2d r2 = r * r;
+  const v2d p = r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
+  const v2u sbits = v2u{kExpTable.scale_bits[ki[0] % kExpN], kExpTable.scale_bits[ki[1] % kExpN]} +
+                    (ki << (52 - kExpBits));
+  const v2d scale = (v2d)sbits;
   return scale + scale * p;
 }
 

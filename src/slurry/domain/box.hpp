@@ -32,6 +32,12 @@ struct Box {
     // |d| < 1.5 L and one compare-and-subtract per axis finds the nearest image (cheaper than
     // nearbyint, which portable x86-64 code calls in libm). One test of |d| per axis (the pair
     // loop's common case, no shift, is one compare): d - copysign(L, d) is d - L or exactly d + L.
+    return minimum_image_xy(d);
+  }
+
+  // The x-y part of minimum_image, all of it without Lees-Edwards images (the packed pair pass
+  // chooses at compile time, so its screening loop has no per-pair Lees-Edwards test).
+  Vec3 minimum_image_xy(Vec3 d) const {
     if (std::abs(d.x) > 0.5 * L.x) d.x -= std::copysign(L.x, d.x);
     if (std::abs(d.y) > 0.5 * L.y) d.y -= std::copysign(L.y, d.y);
     return d;

@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
+#include "slurry/core/simd2.hpp"
 #include "slurry/interactions/contact.hpp"
 #include "slurry/interactions/lubrication.hpp"
 #include "slurry/interactions/repulsion.hpp"
@@ -36,6 +38,378 @@ inline void release_history(const PairHistory& hist, std::uint32_t q) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The packed pass: two pairs at a time (docs/performance.md, "Issue 7, fourth pass").
+//
+// The one-loop pass below evaluates each pair in reach as soon as it is screened. For the
+// lubricated, repulsive systems nearly every pair in reach needs Eqs. (15)-(16) and (35), a few
+// hundred scalar operations with far more live doubles than the 16 SSE registers, and a libm
+// log call that (x86-64 ABI: no SSE register survives a call) spills the loop's state around
+// it. The packed pass splits the work of a block of rows into stages:
+//   1. screen the listed pairs, collecting the ones in reach (with d, |d|^2 and the image) into
+//      a PairBlock;
+//   2. packed, two pairs per register: |d|, 1/|d|, the gap h and the regularised gap hr;
+//   3. scalar: ln(1/xi) of each lubricated pair (libm's log, in a loop with nothing else live);
+//   4. packed: contact (per lane, only where a lane touches: it is rare and carries the
+//      history), repulsion (Eq. 35, exp_lanes) and lubrication (Eqs. 15-16), each added to the
+//      pair's force where its lane's cut-off test holds;
+//   5. scalar: the forces are summed into the particles in the original pair order, with each
+//      row's sum added at the row's end, as the one-loop pass does.
+// Every lane does the one-loop pass's operations in the same order (core/simd2.hpp), and a
+// contribution a lane does not have is added as +0.0, which leaves a sum unchanged: the sums
+// start at +0.0 and a sum of doubles is -0.0 only if both terms are. So the forces, and with
+// them the trajectories, are bit-identical to the one-loop pass (which the sampling steps, with
+// their stress tallies, still use).
+
+using simd2::v2d;
+using simd2::v2i;
+
+// The constants of an ordered species pair as the packed stages read them, 2 r + s indexing a
+// table of four. A pair without repulsion or lubrication gets the cut-off -inf, so that the cut-
+// off test (h < cut) is also the switch.
+struct LaneConstants {
+  double contact_gap;
+  double rep_cut, rep_delta, rep_inv_debye, rep_F0;
+  double lub_cut, inner, xi_per_gap, normal_inv_h, normal_log, tangential;
+  double coupling_rr, coupling_rs, rotation_rr, rotation_rs, rotation_ss;
+};
+
+inline LaneConstants lane_constants(const PairConstants& c) {
+  constexpr double kNever = -std::numeric_limits<double>::infinity();
+  const LubricationPairConstants& l = c.lub_pair;
+  return {c.contact_gap,
+          c.repulsion ? c.rep.h_cut : kNever, c.rep.delta, c.rep.inv_debye_length, c.rep.F0,
+          c.lubrication ? l.outer_cutoff : kNever, l.inner_cutoff, l.xi_per_gap, l.normal_inv_h, l.normal_log,
+          l.tangential, l.coupling_rr, l.coupling_rs, l.rotation_rr, l.rotation_rs, l.rotation_ss};
+}
+
+// The pairs in reach of a block of rows, structure of arrays (one pad lane for an odd count).
+constexpr int kBlockPairs = 64;
+struct PairBlock {
+  static constexpr int kCap = kBlockPairs + 1;
+  alignas(16) double dx[kCap], dy[kCap], dz[kCap], dist2[kCap], zs[kCap];
+  alignas(16) double kx[kCap], ky[kCap], kz[kCap], vx[kCap], vy[kCap], vz[kCap];
+  alignas(16) double h[kCap], hr[kCap], log_term[kCap];
+  alignas(16) double f_x[kCap], f_y[kCap], f_z[kCap];
+  alignas(16) double tr_x[kCap], tr_y[kCap], tr_z[kCap];
+  alignas(16) double ts_x[kCap], ts_y[kCap], ts_z[kCap];
+  std::uint32_t q[kCap], i[kCap], j[kCap], kind[kCap];
+  std::uint32_t row_i[kBlockPairs], row_end[kBlockPairs];  // rows complete in this block
+  int count = 0, rows = 0;
+  Vec3 acc_f, acc_t;  // the sums of the row still open (a row may span two blocks)
+};
+
+// Everything the packed stages read, once per pass and thread.
+struct PackedPass {
+  const double* __restrict px;
+  const double* __restrict py;
+  const double* __restrict pz;
+  const double* __restrict pvx;
+  const double* __restrict pvy;
+  const double* __restrict pvz;
+  const double* __restrict pwx;
+  const double* __restrict pwy;
+  const double* __restrict pwz;
+  const double* __restrict radius;
+  double* __restrict fx;
+  double* __restrict fy;
+  double* __restrict fz;
+  double* __restrict tx;
+  double* __restrict ty;
+  double* __restrict tz;
+  const std::int32_t* __restrict slot;  // team: the foreign slot of each pair (or null)
+  double* __restrict ff;                // team: this thread's foreign buffer
+  PairHistory hist;
+  const LaneConstants* lc;              // [2 r + s]
+  const InteractionModel* model;
+  const Vec3* flow_u;                   // resolved fluid (null otherwise)
+  const Vec3* flow_w;
+  double le_velocity, lub_shear, omega_flow_y, dt;
+};
+
+// Stages 2 to 4 on the block's pairs; results in f_*, tr_*, ts_*. Each stage is its own loop
+// with few live values: one loop for the whole model needs far more than 16 registers and
+// spills (about a third of its instructions in a first version of this pass).
+inline void evaluate_block(PairBlock& b, const PackedPass& s) {
+  const int n = b.count;
+  if (n & 1) {  // pad lane: a copy of the last pair (its results are not used, its history not touched)
+    b.dx[n] = b.dx[n - 1]; b.dy[n] = b.dy[n - 1]; b.dz[n] = b.dz[n - 1];
+    b.dist2[n] = b.dist2[n - 1]; b.zs[n] = b.zs[n - 1];
+    b.q[n] = b.q[n - 1]; b.i[n] = b.i[n - 1]; b.j[n] = b.j[n - 1]; b.kind[n] = b.kind[n - 1];
+  }
+  const int n2 = n + (n & 1);
+  const LaneConstants* lc = s.lc;
+  const double* __restrict radius = s.radius;
+// One constant of the two lanes' species pairs (c0, c1 below).
+#define SLURRY_LANES(field) (v2d{c0.field, c1.field})
+  // Stage 2: the unit vector k (r to s), the gap h = |d| - a_r - a_s, the regularised gap
+  // max(h, h_min) of Eq. (15)'s resistances, xi = 2 hr / (a_r + a_s) (to log_term for stage 3),
+  // and v_rel = u_r - u_s with the Lees-Edwards image's velocity.
+  for (int p = 0; p < n2; p += 2) {
+    const LaneConstants &c0 = lc[b.kind[p]], &c1 = lc[b.kind[p + 1]];
+    const std::uint32_t i0 = b.i[p], i1 = b.i[p + 1], j0 = b.j[p], j1 = b.j[p + 1];
+    const v2d dist = simd2::sqrt2(simd2::load(b.dist2 + p));
+    const v2d one{1.0, 1.0};
+    const v2d inv = one / dist;  // one division, not three
+    simd2::store(b.kx + p, simd2::load(b.dx + p) * inv);
+    simd2::store(b.ky + p, simd2::load(b.dy + p) * inv);
+    simd2::store(b.kz + p, simd2::load(b.dz + p) * inv);
+    const v2d h = dist - simd2::gather(radius, i0, i1) - simd2::gather(radius, j0, j1);
+    const v2d inner = SLURRY_LANES(inner);
+    const v2d hr = h < inner ? inner : h;  // std::max(h, inner)
+    simd2::store(b.h + p, h);
+    simd2::store(b.hr + p, hr);
+    simd2::store(b.log_term + p, hr * SLURRY_LANES(xi_per_gap));
+    v2d vsx = simd2::gather(s.pvx, j0, j1);
+    vsx += simd2::load(b.zs + p) * s.le_velocity;  // the velocity of the Lees-Edwards image of s
+    simd2::store(b.vx + p, simd2::gather(s.pvx, i0, i1) - vsx);
+    simd2::store(b.vy + p, simd2::gather(s.pvy, i0, i1) - simd2::gather(s.pvy, j0, j1));
+    simd2::store(b.vz + p, simd2::gather(s.pvz, i0, i1) - simd2::gather(s.pvz, j0, j1));
+  }
+  // Stage 3: L = ln(1/xi) (lubrication_pair's log_term) for the lubricated pairs: libm's log in a
+  // loop with nothing else live.
+  for (int p = 0; p < n; ++p)
+    b.log_term[p] = b.h[p] < lc[b.kind[p]].lub_cut ? -std::log(b.log_term[p]) : 0.0;
+  // Stage 4a: lubrication, Eqs. (15)-(16), as lubrication_pair<true> (see there for the
+  // expansion): the pair's force and torques start as these (+0.0 in a lane without).
+  for (int p = 0; p < n2; p += 2) {
+    const LaneConstants &c0 = lc[b.kind[p]], &c1 = lc[b.kind[p + 1]];
+    const v2i lubricated = simd2::load(b.h + p) < SLURRY_LANES(lub_cut);
+    if (!simd2::lanes(lubricated)) {
+      const v2d zero{0.0, 0.0};
+      for (double* a : {b.f_x, b.f_y, b.f_z, b.tr_x, b.tr_y, b.tr_z, b.ts_x, b.ts_y, b.ts_z}) simd2::store(a + p, zero);
+      continue;
+    }
+    const std::uint32_t i0 = b.i[p], i1 = b.i[p + 1], j0 = b.j[p], j1 = b.j[p + 1];
+    const v2d kx = simd2::load(b.kx + p), ky = simd2::load(b.ky + p), kz = simd2::load(b.kz + p);
+    const v2d L = simd2::load(b.log_term + p);
+    // du = u_r - u_s and the rotations relative to the undisturbed flow (pair_pass, frame).
+    v2d dux = simd2::load(b.vx + p), duy = simd2::load(b.vy + p), duz = simd2::load(b.vz + p);
+    v2d rx = simd2::gather(s.pwx, i0, i1), ry = simd2::gather(s.pwy, i0, i1), rz = simd2::gather(s.pwz, i0, i1);
+    v2d sx = simd2::gather(s.pwx, j0, j1), sy = simd2::gather(s.pwy, j0, j1), sz = simd2::gather(s.pwz, j0, j1);
+    if (s.flow_u) {
+      const Vec3 *ui0 = s.flow_u + i0, *ui1 = s.flow_u + i1, *uj0 = s.flow_u + j0, *uj1 = s.flow_u + j1;
+      dux -= v2d{ui0->x, ui1->x} - v2d{uj0->x, uj1->x};
+      duy -= v2d{ui0->y, ui1->y} - v2d{uj0->y, uj1->y};
+      duz -= v2d{ui0->z, ui1->z} - v2d{uj0->z, uj1->z};
+      const Vec3 *wi0 = s.flow_w + i0, *wi1 = s.flow_w + i1, *wj0 = s.flow_w + j0, *wj1 = s.flow_w + j1;
+      rx -= v2d{wi0->x, wi1->x}; ry -= v2d{wi0->y, wi1->y}; rz -= v2d{wi0->z, wi1->z};
+      sx -= v2d{wj0->x, wj1->x}; sy -= v2d{wj0->y, wj1->y}; sz -= v2d{wj0->z, wj1->z};
+    } else {
+      dux += s.lub_shear * simd2::load(b.dz + p);
+      rx -= 0.0; ry -= s.omega_flow_y; rz -= 0.0;  // omega - omega_flow, as the one loop
+      sx -= 0.0; sy -= s.omega_flow_y; sz -= 0.0;
+    }
+    {  // F_r = (YA - XA) du_n k - YA du + (B11 omega_r + B21 omega_s) x k
+      const v2d XA = SLURRY_LANES(normal_inv_h) / simd2::load(b.hr + p) + SLURRY_LANES(normal_log) * L;
+      const v2d YA = SLURRY_LANES(tangential) * L;
+      const v2d B11 = SLURRY_LANES(coupling_rr) * L, B21 = SLURRY_LANES(coupling_rs) * L;
+      const v2d spx = B11 * rx + B21 * sx, spy = B11 * ry + B21 * sy, spz = B11 * rz + B21 * sz;
+      const v2d tn = (YA - XA) * (dux * kx + duy * ky + duz * kz);
+      simd2::store(b.f_x + p, simd2::keep(tn * kx - YA * dux + (spy * kz - spz * ky), lubricated));
+      simd2::store(b.f_y + p, simd2::keep(tn * ky - YA * duy + (spz * kx - spx * kz), lubricated));
+      simd2::store(b.f_z + p, simd2::keep(tn * kz - YA * duz + (spx * ky - spy * kx), lubricated));
+    }
+    const v2d wr_n = rx * kx + ry * ky + rz * kz;
+    const v2d ws_n = sx * kx + sy * ky + sz * kz;
+    const v2d dkx = duy * kz - duz * ky, dky = duz * kx - dux * kz, dkz = dux * ky - duy * kx;  // du x k
+    const v2d C12 = SLURRY_LANES(rotation_rs) * L;
+    {  // T_r = (C11 omega_r.k + C12 omega_s.k) k - B11 du x k - (C11 omega_r + C12 omega_s)
+      const v2d B11 = SLURRY_LANES(coupling_rr) * L, C11 = SLURRY_LANES(rotation_rr) * L;
+      const v2d t = C11 * wr_n + C12 * ws_n;
+      simd2::store(b.tr_x + p, simd2::keep(t * kx - B11 * dkx - (C11 * rx + C12 * sx), lubricated));
+      simd2::store(b.tr_y + p, simd2::keep(t * ky - B11 * dky - (C11 * ry + C12 * sy), lubricated));
+      simd2::store(b.tr_z + p, simd2::keep(t * kz - B11 * dkz - (C11 * rz + C12 * sz), lubricated));
+    }
+    {  // T_s = (C22 omega_s.k + C12 omega_r.k) k - B21 du x k - (C22 omega_s + C12 omega_r)
+      const v2d B21 = SLURRY_LANES(coupling_rs) * L, C22 = SLURRY_LANES(rotation_ss) * L;
+      const v2d t = C22 * ws_n + C12 * wr_n;
+      simd2::store(b.ts_x + p, simd2::keep(t * kx - B21 * dkx - (C22 * sx + C12 * rx), lubricated));
+      simd2::store(b.ts_y + p, simd2::keep(t * ky - B21 * dky - (C22 * sy + C12 * ry), lubricated));
+      simd2::store(b.ts_z + p, simd2::keep(t * kz - B21 * dkz - (C22 * sz + C12 * rz), lubricated));
+    }
+  }
+  // Stage 4b: contact and repulsion. The one loop sums f = ((0 + F_contact) + F_repulsion) +
+  // F_lubrication and T = (0 + T_contact) + T_lubrication; here F_lubrication is already in f_*,
+  // and base = (0 + F_contact) + F_repulsion is added to it last (x + y = y + x exactly).
+  const double* __restrict pwx = s.pwx;
+  const double* __restrict pwy = s.pwy;
+  const double* __restrict pwz = s.pwz;
+  for (int p = 0; p < n2; p += 2) {
+    const LaneConstants &c0 = lc[b.kind[p]], &c1 = lc[b.kind[p + 1]];
+    const v2d h = simd2::load(b.h + p);
+    const int touching = simd2::lanes(h < SLURRY_LANES(contact_gap));
+    const v2i repels = h < SLURRY_LANES(rep_cut);
+    const int live = p + 1 < n ? 3 : 1;  // the pad lane is not a pair
+    if (!touching) {
+      release_history(s.hist, b.q[p]);
+      if (live & 2) release_history(s.hist, b.q[p + 1]);
+      if (!simd2::lanes(repels)) continue;  // f = 0 + F_lubrication: already there
+    }
+    const v2d zero{0.0, 0.0};
+    v2d bx = zero, by = zero, bz = zero;
+    if (touching) {
+      // Contact, Eqs. (26)-(31): the scalar evaluator per touching lane (it carries the
+      // history; rare in a suspension). T = (0 + T_contact) + T_lubrication straight away.
+      for (int l = 0; l < 2; ++l) {
+        if (!(live >> l & 1)) continue;
+        const int k = p + l;
+        const std::uint32_t q = b.q[k];
+        if (!(touching >> l & 1)) {
+          release_history(s.hist, q);
+          continue;
+        }
+        const std::uint32_t kd = b.kind[k];
+        const PairConstants& c = s.model->pair[kd >> 1][kd & 1];
+        const std::uint32_t ir = b.i[k], is = b.j[k];
+        Vec3 shear{s.hist.sx[q], s.hist.sy[q], s.hist.sz[q]};
+        const ContactForce cf = contact_force(c, Vec3{b.kx[k], b.ky[k], b.kz[k]}, b.h[k], radius[ir], radius[is],
+                                              Vec3{b.vx[k], b.vy[k], b.vz[k]}, Vec3{pwx[ir], pwy[ir], pwz[ir]},
+                                              Vec3{pwx[is], pwy[is], pwz[is]}, shear, s.dt);
+        s.hist.sx[q] = shear.x;
+        s.hist.sy[q] = shear.y;
+        s.hist.sz[q] = shear.z;
+        s.hist.touching[q] = 1;
+        bx[l] = 0.0 + cf.force_r.x;
+        by[l] = 0.0 + cf.force_r.y;
+        bz[l] = 0.0 + cf.force_r.z;
+        b.tr_x[k] = (0.0 + cf.torque_r.x) + b.tr_x[k];
+        b.tr_y[k] = (0.0 + cf.torque_r.y) + b.tr_y[k];
+        b.tr_z[k] = (0.0 + cf.torque_r.z) + b.tr_z[k];
+        b.ts_x[k] = (0.0 + cf.torque_s.x) + b.ts_x[k];
+        b.ts_y[k] = (0.0 + cf.torque_s.y) + b.ts_y[k];
+        b.ts_z[k] = (0.0 + cf.torque_s.z) + b.ts_z[k];
+      }
+    }
+    if (simd2::lanes(repels)) {
+      // Repulsion, Eq. (35) (repulsive_force): F0 up to the asperity contact, then F0 exp(-(h -
+      // delta)/lambda_D); the force on r is -|F| k.
+      const v2d delta = SLURRY_LANES(rep_delta), F0 = SLURRY_LANES(rep_F0);
+      const v2d x = simd2::keep((delta - h) * SLURRY_LANES(rep_inv_debye), repels);  // 0 in a lane without
+      const v2d rf = h <= delta ? F0 : F0 * fast_math::exp_lanes(x);
+      const v2d m = -rf;
+      bx += simd2::keep(m * simd2::load(b.kx + p), repels);
+      by += simd2::keep(m * simd2::load(b.ky + p), repels);
+      bz += simd2::keep(m * simd2::load(b.kz + p), repels);
+    }
+    simd2::store(b.f_x + p, bx + simd2::load(b.f_x + p));
+    simd2::store(b.f_y + p, by + simd2::load(b.f_y + p));
+    simd2::store(b.f_z + p, bz + simd2::load(b.f_z + p));
+  }
+#undef SLURRY_LANES
+}
+
+// Stage 5: the block's forces into the particles, in the one-loop pass's order. (Local
+// pointers and sums: through `b` and `s` the compiler would store the row's sums back and reload
+// the arrays' pointers after every store to a force array, which might alias them.)
+inline void scatter_block(PairBlock& b, const PackedPass& s) {
+  double* __restrict fx = s.fx;
+  double* __restrict fy = s.fy;
+  double* __restrict fz = s.fz;
+  double* __restrict tx = s.tx;
+  double* __restrict ty = s.ty;
+  double* __restrict tz = s.tz;
+  const std::int32_t* __restrict slot = s.slot;
+  double* __restrict ff = s.ff;
+  double afx = b.acc_f.x, afy = b.acc_f.y, afz = b.acc_f.z, atx = b.acc_t.x, aty = b.acc_t.y, atz = b.acc_t.z;
+  int p = 0;
+  const int n = b.count;
+  for (int r = 0; r <= b.rows; ++r) {
+    const int end = r < b.rows ? static_cast<int>(b.row_end[r]) : n;  // past the last row: the open one
+    for (; p < end; ++p) {
+      afx += b.f_x[p]; afy += b.f_y[p]; afz += b.f_z[p];
+      atx += b.tr_x[p]; aty += b.tr_y[p]; atz += b.tr_z[p];
+      if (slot && slot[b.q[p]] >= 0) {  // a partner of another thread's block
+        double* f6 = ff + 6 * static_cast<std::size_t>(slot[b.q[p]]);
+        f6[0] -= b.f_x[p]; f6[1] -= b.f_y[p]; f6[2] -= b.f_z[p];
+        f6[3] += b.ts_x[p]; f6[4] += b.ts_y[p]; f6[5] += b.ts_z[p];
+        continue;
+      }
+      const std::uint32_t j = b.j[p];
+      fx[j] -= b.f_x[p]; fy[j] -= b.f_y[p]; fz[j] -= b.f_z[p];
+      tx[j] += b.ts_x[p]; ty[j] += b.ts_y[p]; tz[j] += b.ts_z[p];
+    }
+    if (r == b.rows) break;
+    const std::uint32_t i = b.row_i[r];
+    fx[i] += afx; fy[i] += afy; fz[i] += afz;
+    tx[i] += atx; ty[i] += aty; tz[i] += atz;
+    afx = afy = afz = atx = aty = atz = 0.0;
+  }
+  b.acc_f = {afx, afy, afz};  // the open row's sums, for the next block
+  b.acc_t = {atx, aty, atz};
+  b.count = 0;
+  b.rows = 0;
+}
+
+// Not inlined: inside the screening loop, the evaluation's and the scatter's registers made the
+// compiler spill the loop's own (partner, positions, bounds) for every listed pair.
+__attribute__((noinline)) void flush_block(PairBlock& b, const PackedPass& s) {
+  if (b.count == 0) return;
+  evaluate_block(b, s);
+  scatter_block(b, s);
+}
+
+// Stage 1 and the blocks' evaluation for rows [row_lo, row_hi). (The screening stays scalar:
+// packing it two listed pairs at a time, with the gathers as scalar loads and a branch per lane
+// to collect or release, took 29 instructions per particle-step more on suspension-d0.005.)
+template <bool kLeesEdwards>
+void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, const Box& box,
+                 const int* __restrict species, const std::uint32_t* __restrict first,
+                 const std::uint32_t* __restrict partner, const double* __restrict reach2, std::size_t n_pairs) {
+  PairBlock b;
+  // Locals, so that the stores into the block do not make the compiler reload them per pair.
+  const double* __restrict px = s.px;
+  const double* __restrict py = s.py;
+  const double* __restrict pz = s.pz;
+  const PairHistory hist = s.hist;
+  const Box bx = box;
+  constexpr std::size_t kPrefetchAhead = 8;
+  int count = 0;  // b.count, kept in a register
+  for (std::size_t i = row_lo; i < row_hi; ++i) {
+    const double xr = px[i], yr = py[i], zr = pz[i];
+    const std::uint32_t q_end = first[i + 1];  // a local: the stores below cannot change it
+    const std::uint32_t kind_r = 2 * static_cast<std::uint32_t>(species[i]);
+    bool any = false;
+    for (std::uint32_t q = first[i]; q < q_end; ++q) {
+      const std::uint32_t j = partner[q];
+      if (q + kPrefetchAhead < n_pairs) {  // as in pair_pass
+        const std::uint32_t ja = partner[q + kPrefetchAhead];
+        __builtin_prefetch(px + ja);
+        __builtin_prefetch(py + ja);
+        __builtin_prefetch(pz + ja);
+      }
+      int zs = 0;
+      Vec3 d{px[j] - xr, py[j] - yr, pz[j] - zr};
+      if constexpr (kLeesEdwards) d = bx.minimum_image(d, zs);
+      else d = bx.minimum_image_xy(d);  // no per-pair Lees-Edwards test
+      const double dist2 = norm2(d);
+      if (dist2 >= reach2[q]) {
+        release_history(hist, q);
+        continue;
+      }
+      if (count == kBlockPairs) {
+        b.count = count;
+        flush_block(b, s);
+        count = 0;
+      }
+      const int k = count++;
+      b.dx[k] = d.x; b.dy[k] = d.y; b.dz[k] = d.z;
+      b.dist2[k] = dist2;
+      b.zs[k] = zs;
+      b.q[k] = q; b.i[k] = static_cast<std::uint32_t>(i); b.j[k] = j;
+      b.kind[k] = kind_r + static_cast<std::uint32_t>(species[j]);
+      any = true;
+    }
+    if (any) {
+      b.row_i[b.rows] = static_cast<std::uint32_t>(i);
+      b.row_end[b.rows] = static_cast<std::uint32_t>(count);
+      ++b.rows;
+    }
+  }
+  b.count = count;
+  flush_block(b, s);
+}
+
 // The hot loop. kTally: accumulate stresses (sampling steps only, so other steps stay lean).
 template <bool kTally>
 void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
@@ -61,6 +435,19 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
       }
   }
   if (rebuilt) buf.team = 0;  // the split (below) is the list's
+  // The packed pass (above) for steps without tallies when some species pair has repulsion or
+  // lubrication: it pays where most pairs in reach need Eqs. (15)-(16) and (35). A dry packing
+  // (granular: 4% of the listed pairs in reach, all of them contacts) keeps the one loop.
+  bool packed = false;
+  LaneConstants lanes[4];
+  if constexpr (!kTally) {
+    for (int r = 0; r < 2; ++r)
+      for (int s = 0; s < 2; ++s) {
+        const PairConstants& c = model.pair[r][s];
+        if (r < ns && s < ns && (c.repulsion || c.lubrication)) packed = true;
+        lanes[2 * r + s] = lane_constants(c);
+      }
+  }
 #pragma omp parallel if (n >= kParallelThreshold)
   {
     const int t = omp_get_thread_num();
@@ -121,7 +508,13 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         kTally && local.separation_range > 0 ? PairTally::kSeparationBins / local.separation_range : 0.0;
     const int nbins = kTally ? local.bins : 0;
     const double Lz = box.L.z;
-    for (std::size_t i = row_lo; i < row_hi; ++i) {
+    if (packed) {
+      const PackedPass pass{px, py, pz, pvx, pvy, pvz, pwx, pwy, pwz, radius, fx, fy, fz, tx, ty, tz, slot, ff, hist,
+                            lanes, &model, flow_u, flow_w, bx.le_velocity, lub_shear, omega_flow.y, dt};
+      if (bx.lees_edwards) packed_rows<true>(row_lo, row_hi, pass, bx, species, first, partner, reach2, n_pairs);
+      else packed_rows<false>(row_lo, row_hi, pass, bx, species, first, partner, reach2, n_pairs);
+    }
+    for (std::size_t i = packed ? row_hi : row_lo; i < row_hi; ++i) {
       const Vec3 xr{px[i], py[i], pz[i]};
       // Most listed pairs are out of reach (granular: 96%; the skin is wider than every cut-off),
       // and most particles of a dry packing have no pair in reach at all: the particle's own
@@ -314,7 +707,6 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
       }
     }
   }
-  (void)ns;
 }
 
 }  // namespace

@@ -1,0 +1,60 @@
+#pragma once
+// Two doubles per register (GCC/Clang vector extensions; SSE2 on x86-64, which every x86-64 CPU
+// has): the packed pair kernel evaluates two pairs at a time (interactions/pair_forces.cpp,
+// docs/performance.md "Issue 7, fourth pass").
+//
+// Why this is bit-identical to the scalar code: each lane of `a + b`, `a * b`, `a / b` and
+// `sqrt2(a)` is the same IEEE-754 double operation, correctly rounded, as the scalar one (addpd,
+// mulpd, divpd, sqrtpd against addsd, mulsd, divsd, sqrtsd). As long as the packed code writes the
+// same expression tree as the scalar code (no reassociation, no fused multiply-add that the other
+// does not have), every lane gets the scalar result bit for bit. (With -march=native and FMA the
+// compiler may contract the two versions differently: then they agree to round-off only.)
+#include <cstdint>
+#include <cstring>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#else
+#include <cmath>
+#endif
+
+namespace slurry::simd2 {
+
+typedef double v2d __attribute__((vector_size(16)));
+typedef std::int64_t v2i __attribute__((vector_size(16)));   // lane masks: all ones or zero
+typedef std::uint64_t v2u __attribute__((vector_size(16)));
+
+inline v2d load(const double* p) {  // p 16-byte aligned
+  v2d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
+
+// {a[i0], a[i1]}: one scalar load and one load into the upper half (movsd + movhpd).
+template <class T, class I>
+inline v2d gather(const T* a, I i0, I i1) {
+  return v2d{static_cast<double>(a[i0]), static_cast<double>(a[i1])};
+}
+
+// x where the mask is set, +0.0 elsewhere.
+inline v2d keep(v2d x, v2i m) { return (v2d)((v2i)x & m); }
+
+// Bit l set when lane l's mask is set.
+inline int lanes(v2i m) {
+#if defined(__SSE2__)
+  return _mm_movemask_pd((__m128d)m);
+#else
+  return (m[0] ? 1 : 0) | (m[1] ? 2 : 0);
+#endif
+}
+
+inline v2d sqrt2(v2d x) {
+#if defined(__SSE2__)
+  return (v2d)_mm_sqrt_pd((__m128d)x);
+#else
+  return v2d{std::sqrt(x[0]), std::sqrt(x[1])};
+#endif
+}
+
+}  // namespace slurry::simd2

@@ -1,0 +1,98 @@
+// The packed pair pass (interactions/pair_forces.cpp: two pairs per SSE2 register, for the steps
+// without stress tallies) against the one-loop pass (which the sampled steps use): the same
+// operations lane by lane, so the same forces, torques, histories and trajectories to the bit.
+// Two runs from one packing: one with plain steps (packed), one sampling every step (one loop).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <vector>
+
+#include "slurry/app/bench_systems.hpp"
+#include "slurry/sim/simulation.hpp"
+
+using namespace slurry;
+
+namespace {
+
+struct State {
+  std::vector<double> x, v, w, f, t;
+  double contacts = 0;
+};
+
+State run(const Case& c, const Packing& pk, int steps, bool sample_every_step) {
+  Simulation sim(c, pk);
+  double contacts = 0;
+  for (int k = 0; k < steps; ++k) {
+    if (sample_every_step || k + 1 == steps) contacts = sim.step_sampled().contacts_per_particle;
+    else sim.step();
+  }
+  State out;
+  const ParticleSet& p = sim.particles();
+  for (std::size_t i = 0; i < p.owned(); ++i) {
+    out.x.insert(out.x.end(), {p.x[i], p.y[i], p.z[i]});
+    out.v.insert(out.v.end(), {p.vx[i], p.vy[i], p.vz[i]});
+    out.w.insert(out.w.end(), {p.wx[i], p.wy[i], p.wz[i]});
+    out.f.insert(out.f.end(), {p.fx[i], p.fy[i], p.fz[i]});
+    out.t.insert(out.t.end(), {p.tx[i], p.ty[i], p.tz[i]});
+  }
+  out.contacts = contacts;
+  return out;
+}
+
+void check_packed_equals_one_loop(const Case& c, int threads) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Packing pk = Simulation::make_packing(c);
+  // 1% closer together, as in test_threads.cpp, so that pairs touch from the first steps (a fresh
+  // packing has no contact) and every branch of the packed pass (contact lanes with history,
+  // repulsion plateau and tail, lubrication at and above the inner cut-off) is taken.
+  for (Vec3& x : pk.position) x = {0.99 * x.x, 0.99 * x.y, 0.5 * c.domain.size.z + 0.99 * (x.z - 0.5 * c.domain.size.z)};
+  constexpr int kSteps = 30;
+  const State packed = run(c, pk, kSteps, false), one_loop = run(c, pk, kSteps, true);
+  omp_set_num_threads(before);
+  ASSERT_GT(packed.contacts, 0.05);
+#if defined(__FMA__)
+  // -march=native with FMA: the compiler may contract the scalar and the packed expressions into
+  // fused multiply-adds differently, so the two agree to round-off only.
+  const auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
+    ASSERT_EQ(a.size(), b.size());
+    double m = 0, d = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i])), d = std::max(d, std::abs(a[i] - b[i]));
+    EXPECT_LE(d, 1e-9 * m);
+  };
+  near(packed.x, one_loop.x);
+  near(packed.f, one_loop.f);
+  near(packed.t, one_loop.t);
+#else
+  EXPECT_EQ(packed.x, one_loop.x);
+  EXPECT_EQ(packed.v, one_loop.v);
+  EXPECT_EQ(packed.w, one_loop.w);
+  EXPECT_EQ(packed.f, one_loop.f);
+  EXPECT_EQ(packed.t, one_loop.t);
+  EXPECT_EQ(packed.contacts, one_loop.contacts);
+#endif
+}
+
+}  // namespace
+
+// The paper's pair model between walls: contact, friction, repulsion (Debye 0.005 a), lubrication.
+TEST(PackedPairPass, SuspensionBetweenWallsBitIdenticalToOneLoop) {
+  check_packed_equals_one_loop(bench::suspension_case(0.005, 1200), 1);
+}
+
+// Lees-Edwards images (the velocity shift of s) and lubrication relative to the undisturbed shear
+// (lubrication.frame = "flow": the affine difference and the flow's rotation subtracted).
+TEST(PackedPairPass, LeesEdwardsFlowFrameBitIdenticalToOneLoop) {
+  Case c = bench::suspension_le_case(1200);
+  c.lubrication.frame = "flow";
+  c.repulsion.enabled = true;
+  c.repulsion.debye_length = 0.05 * std::sqrt(5e-6 * 7e-6);
+  c.repulsion.rate_ratio = 1.0;
+  validate_case(c);
+  check_packed_equals_one_loop(c, 1);
+}
+
+// A team of two: the pairs of the other thread's block go through the foreign buffer.
+TEST(PackedPairPass, TwoThreadsBitIdenticalToOneLoop) {
+  check_packed_equals_one_loop(bench::suspension_case(0.05, 2500), 2);
+}
