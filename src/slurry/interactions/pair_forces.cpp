@@ -411,72 +411,144 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
 }
 
 // The hot loop. kTally: accumulate stresses (sampling steps only, so other steps stay lean).
-template <bool kTally>
+// Shared by both passes: the pairs' squared reach, once per neighbour rebuild
+// (NeighborList::reach2): the same product (a_r + a_s + reach) * (a_r + a_s + reach) that the
+// loop compared against before.
+inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const InteractionModel& model, ForceBuffers& buf) {
+  const bool rebuilt = list.reach2.size() != list.partner.size();
+  if (!rebuilt) return;
+  list.reach2.resize(list.partner.size());
+  for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
+    for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const std::uint32_t j = list.partner[q];
+      const double reach_dist = p.radius[i] + p.radius[j] + model.pair[p.species[i]][p.species[j]].reach;
+      list.reach2[q] = reach_dist * reach_dist;
+    }
+  buf.team = 0;  // the split (below) is the list's
+}
+
+// This thread's rows, inside a pass's parallel region. One thread walks every row and sums
+// straight into p.f / p.t. A team splits the rows into static blocks (ForceBuffers): each thread
+// sums its own particles' forces into p.f / p.t and a partner in another block into its foreign
+// buffer (`slot`), added after the loop (add_foreign_shares). The thread's rows of p.f / p.t are
+// zeroed here: nobody else writes them before the loop's end.
+struct TeamRows {
+  int t = 0, team = 1;
+  bool direct = true;
+  std::size_t row_lo = 0, row_hi = 0;
+  const std::int32_t* slot = nullptr;
+  double* ff = nullptr;
+};
+inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceBuffers& buf, std::size_t n) {
+  TeamRows r;
+  r.t = omp_get_thread_num();
+  r.team = omp_get_num_threads();
+  r.direct = r.team == 1;
+  if (!r.direct) {
+    const bool stale = !buf.fits(r.team, n, list.partner.size());
+#pragma omp barrier
+    if (stale) {
+#pragma omp single
+      buf.build(r.team, list.first, list.partner);
+    }
+  }
+  r.row_lo = r.direct ? 0 : buf.row_begin[r.t];
+  r.row_hi = r.direct ? n : buf.row_begin[r.t + 1];
+  r.slot = r.direct ? nullptr : buf.slot.data();
+  r.ff = r.direct ? nullptr : buf.f[r.t].data();
+  if (!r.direct) std::fill(buf.f[r.t].begin(), buf.f[r.t].end(), 0.0);
+  for (std::vector<double>* a : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz})
+    std::fill(a->begin() + static_cast<std::ptrdiff_t>(r.row_lo), a->begin() + static_cast<std::ptrdiff_t>(r.row_hi), 0.0);
+  return r;
+}
+
+// The other threads' shares of this block's particles, in thread order. (`direct` is the same
+// for the whole team, so every thread meets the same barriers.)
+inline void add_foreign_shares(ParticleSet& p, const ForceBuffers& buf, const TeamRows& r) {
+  if (r.direct) return;
+#pragma omp barrier
+  for (int u = 0; u < r.team; ++u) {
+    if (u == r.t) continue;
+    const std::vector<std::uint32_t>& js = buf.foreign[u];
+    const double* b = buf.f[u].data();
+    const auto k0 = std::lower_bound(js.begin(), js.end(), static_cast<std::uint32_t>(r.row_lo)) - js.begin();
+    const auto k1 = std::lower_bound(js.begin(), js.end(), static_cast<std::uint32_t>(r.row_hi)) - js.begin();
+    for (auto k = k0; k < k1; ++k) {
+      const std::uint32_t j = js[k];
+      const double* s6 = b + 6 * k;
+      p.fx[j] += s6[0];
+      p.fy[j] += s6[1];
+      p.fz[j] += s6[2];
+      p.tx[j] += s6[3];
+      p.ty[j] += s6[4];
+      p.tz[j] += s6[5];
+    }
+  }
+}
+
+// True when the packed pass pays: some species pair has repulsion or lubrication, so that most
+// pairs in reach need Eqs. (15)-(16) and (35). A dry packing (granular: 4% of the listed pairs in
+// reach, all of them contacts) keeps the one loop.
+inline bool packed_pays(const InteractionModel& model) {
+  const int ns = static_cast<int>(model.species.size());
+  for (int r = 0; r < ns && r < 2; ++r)
+    for (int s = 0; s < ns && s < 2; ++s)
+      if (model.pair[r][s].repulsion || model.pair[r][s].lubrication) return true;
+  return false;
+}
+
+// The packed pass (above) over this thread's rows: no stress tallies.
+template <bool kLeesEdwards>
+void packed_pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                      const AmbientShear& flow, double dt, ForceBuffers& buf) {
+  const std::size_t n = p.size();
+  refresh_reach2(p, list, model, buf);
+  const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;  // as pair_pass
+  LaneConstants lanes[4];
+  for (int r = 0; r < 2; ++r)
+    for (int s = 0; s < 2; ++s) lanes[2 * r + s] = lane_constants(model.pair[r][s]);
+#pragma omp parallel if (n >= kParallelThreshold)
+  {
+    const TeamRows rows = begin_team_rows(p, list, buf, n);
+    const PackedPass pass{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
+                          p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
+                          p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
+                          rows.slot, rows.ff,
+                          PairHistory{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()},
+                          lanes, &model, flow.flow_velocity, flow.flow_rotation, box.le_velocity, lub_shear,
+                          0.5 * lub_shear, dt};
+    packed_rows<kLeesEdwards>(rows.row_lo, rows.row_hi, pass, box, p.species.data(), list.first.data(),
+                              list.partner.data(), list.reach2.data(), list.partner.size());
+    add_foreign_shares(p, buf, rows);
+  }
+}
+
+// kLeesEdwards: the box has Lees-Edwards images (set_pair_forces picks at run time), so that
+// the minimum image of a pair without them has no per-pair test of the box kind.
+template <bool kTally, bool kLeesEdwards>
 void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally) {
   const std::size_t n = p.size(), n_owned = p.owned();
-  const int ns = static_cast<int>(model.species.size());
   // The undisturbed flow's rotation rate, omega = curl(u)/2 = (0, gamma-dot/2, 0).
   // Used only with lubrication.frame = "flow"; the default takes the particles' own velocities.
   const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;
   const Vec3 omega_flow{0.0, 0.5 * lub_shear, 0.0};
   const Vec3* const flow_u = flow.flow_velocity;  // resolved fluid (null otherwise)
   const Vec3* const flow_w = flow.flow_rotation;
-  // The pairs' squared reach, once per neighbour rebuild (NeighborList::reach2): the same
-  // product (a_r + a_s + reach) * (a_r + a_s + reach) that the loop compared against before.
-  const bool rebuilt = list.reach2.size() != list.partner.size();
-  if (rebuilt) {
-    list.reach2.resize(list.partner.size());
-    for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
-      for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
-        const std::uint32_t j = list.partner[q];
-        const double reach_dist = p.radius[i] + p.radius[j] + model.pair[p.species[i]][p.species[j]].reach;
-        list.reach2[q] = reach_dist * reach_dist;
-      }
-  }
-  if (rebuilt) buf.team = 0;  // the split (below) is the list's
-  // The packed pass (above) for steps without tallies when some species pair has repulsion or
-  // lubrication: it pays where most pairs in reach need Eqs. (15)-(16) and (35). A dry packing
-  // (granular: 4% of the listed pairs in reach, all of them contacts) keeps the one loop.
-  bool packed = false;
-  LaneConstants lanes[4];
-  if constexpr (!kTally) {
-    for (int r = 0; r < 2; ++r)
-      for (int s = 0; s < 2; ++s) {
-        const PairConstants& c = model.pair[r][s];
-        if (r < ns && s < ns && (c.repulsion || c.lubrication)) packed = true;
-        lanes[2 * r + s] = lane_constants(c);
-      }
-  }
+  refresh_reach2(p, list, model, buf);
 #pragma omp parallel if (n >= kParallelThreshold)
   {
-    const int t = omp_get_thread_num();
-    const int team = omp_get_num_threads();
-    // One thread walks every row and sums straight into p.f / p.t. A team splits the rows into
-    // static blocks (ForceBuffers): each thread sums its own particles' forces into p.f / p.t
-    // and a partner in another block into its foreign buffer (`slot`), added after the loop.
-    const bool direct = team == 1;
-    if (!direct) {
-      const bool stale = !buf.fits(team, n, list.partner.size());
-#pragma omp barrier
-      if (stale) {
-#pragma omp single
-        buf.build(team, list.first, list.partner);
-      }
-    }
-    const std::size_t row_lo = direct ? 0 : buf.row_begin[t];
-    const std::size_t row_hi = direct ? n : buf.row_begin[t + 1];
-    const std::int32_t* __restrict slot = direct ? nullptr : buf.slot.data();
-    double* __restrict ff = direct ? nullptr : buf.f[t].data();
-    if (!direct) std::fill(buf.f[t].begin(), buf.f[t].end(), 0.0);
+    const TeamRows rows = begin_team_rows(p, list, buf, n);
+    const int t = rows.t, team = rows.team;
+    const std::size_t row_lo = rows.row_lo, row_hi = rows.row_hi;
+    const std::int32_t* __restrict slot = rows.slot;
+    double* __restrict ff = rows.ff;
     double* __restrict fx = p.fx.data();
     double* __restrict fy = p.fy.data();
     double* __restrict fz = p.fz.data();
     double* __restrict tx = p.tx.data();
     double* __restrict ty = p.ty.data();
     double* __restrict tz = p.tz.data();
-    // This thread's rows are its to zero: nobody else writes them before the loop's end.
-    for (double* a : {fx, fy, fz, tx, ty, tz}) std::fill(a + row_lo, a + row_hi, 0.0);
     // Raw, non-aliasing pointers for the loop: through the vectors, every store to a force array
     // could (for the compiler) change the vectors' own data pointers, which it would then reload
     // for every partner. Likewise a local copy of the box.
@@ -508,13 +580,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
         kTally && local.separation_range > 0 ? PairTally::kSeparationBins / local.separation_range : 0.0;
     const int nbins = kTally ? local.bins : 0;
     const double Lz = box.L.z;
-    if (packed) {
-      const PackedPass pass{px, py, pz, pvx, pvy, pvz, pwx, pwy, pwz, radius, fx, fy, fz, tx, ty, tz, slot, ff, hist,
-                            lanes, &model, flow_u, flow_w, bx.le_velocity, lub_shear, omega_flow.y, dt};
-      if (bx.lees_edwards) packed_rows<true>(row_lo, row_hi, pass, bx, species, first, partner, reach2, n_pairs);
-      else packed_rows<false>(row_lo, row_hi, pass, bx, species, first, partner, reach2, n_pairs);
-    }
-    for (std::size_t i = packed ? row_hi : row_lo; i < row_hi; ++i) {
+    for (std::size_t i = row_lo; i < row_hi; ++i) {
       const Vec3 xr{px[i], py[i], pz[i]};
       // Most listed pairs are out of reach (granular: 96%; the skin is wider than every cut-off),
       // and most particles of a dry packing have no pair in reach at all: the particle's own
@@ -527,7 +593,8 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
       // A pair listed under a ghost is tallied by the rank owning that ghost: each pair counts once.
       [[maybe_unused]] const bool counted = i < n_owned;
       Vec3 fr_sum, tr_sum;
-      for (std::uint32_t q = first[i]; q < first[i + 1]; ++q) {
+      const std::uint32_t q_end = first[i + 1];  // a local: the force stores cannot change it
+      for (std::uint32_t q = first[i]; q < q_end; ++q) {
         const std::uint32_t j = partner[q];
         if (q + kPrefetchAhead < n_pairs) {
           // The partner a few pairs ahead: its position loads are the screening's cache misses
@@ -537,8 +604,10 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
           __builtin_prefetch(py + ja);
           __builtin_prefetch(pz + ja);
         }
-        int zs;
-        const Vec3 d = bx.minimum_image(Vec3{px[j] - xr.x, py[j] - xr.y, pz[j] - xr.z}, zs);
+        int zs = 0;
+        Vec3 d{px[j] - xr.x, py[j] - xr.y, pz[j] - xr.z};
+        if constexpr (kLeesEdwards) d = bx.minimum_image(d, zs);
+        else d = bx.minimum_image_xy(d);
         const double dist2 = norm2(d);
         if (dist2 >= reach2[q]) {  // (a_r + a_s + reach)^2, per pair (NeighborList::reach2)
           release_history(hist, q);
@@ -684,28 +753,7 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
 #pragma omp barrier
       }
     }
-    // The other threads' shares of this block's particles, in thread order. (`direct` is the
-    // same for the whole team, so every thread meets the same barriers.)
-    if (!direct) {
-#pragma omp barrier
-      for (int u = 0; u < team; ++u) {
-        if (u == t) continue;
-        const std::vector<std::uint32_t>& js = buf.foreign[u];
-        const double* b = buf.f[u].data();
-        const auto k0 = std::lower_bound(js.begin(), js.end(), static_cast<std::uint32_t>(row_lo)) - js.begin();
-        const auto k1 = std::lower_bound(js.begin(), js.end(), static_cast<std::uint32_t>(row_hi)) - js.begin();
-        for (auto k = k0; k < k1; ++k) {
-          const std::uint32_t j = js[k];
-          const double* s6 = b + 6 * k;
-          p.fx[j] += s6[0];
-          p.fy[j] += s6[1];
-          p.fz[j] += s6[2];
-          p.tx[j] += s6[3];
-          p.ty[j] += s6[4];
-          p.tz[j] += s6[5];
-        }
-      }
-    }
+    add_foreign_shares(p, buf, rows);
   }
 }
 
@@ -713,8 +761,15 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
 
 void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                      const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally) {
-  if (tally) pair_pass<true>(p, list, model, box, flow, dt, buffers, tally);
-  else pair_pass<false>(p, list, model, box, flow, dt, buffers, nullptr);
+  if (box.lees_edwards) {
+    if (tally) pair_pass<true, true>(p, list, model, box, flow, dt, buffers, tally);
+    else if (packed_pays(model)) packed_pair_pass<true>(p, list, model, box, flow, dt, buffers);
+    else pair_pass<false, true>(p, list, model, box, flow, dt, buffers, nullptr);
+  } else {
+    if (tally) pair_pass<true, false>(p, list, model, box, flow, dt, buffers, tally);
+    else if (packed_pays(model)) packed_pair_pass<false>(p, list, model, box, flow, dt, buffers);
+    else pair_pass<false, false>(p, list, model, box, flow, dt, buffers, nullptr);
+  }
 }
 
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
