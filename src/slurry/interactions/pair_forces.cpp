@@ -48,11 +48,11 @@ inline void release_history(const PairHistory& hist, std::uint32_t q) {
 // it. The packed pass splits the work of a block of rows into stages:
 //   1. screen the listed pairs, collecting the ones in reach (with d, |d|^2 and the image) into
 //      a PairBlock;
-//   2. packed, two pairs per register: |d|, 1/|d|, the gap h and the regularised gap hr;
+//   2. packed, two pairs per register: k = d/|d|, the gap h, the regularised gap hr and v_rel;
 //   3. scalar: ln(1/xi) of each lubricated pair (libm's log, in a loop with nothing else live);
-//   4. packed: contact (per lane, only where a lane touches: it is rare and carries the
-//      history), repulsion (Eq. 35, exp_lanes) and lubrication (Eqs. 15-16), each added to the
-//      pair's force where its lane's cut-off test holds;
+//   4. packed: (4a) lubrication (Eqs. 15-16), then (4b) contact (per lane, only where a lane
+//      touches: it is rare and carries the history) and repulsion (Eq. 35, exp_lanes), each
+//      added to the pair's force where its lane's cut-off test holds, in the one loop's order;
 //   5. scalar: the forces are summed into the particles in the original pair order, with each
 //      row's sum added at the row's end, as the one-loop pass does.
 // Every lane does the one-loop pass's operations in the same order (core/simd2.hpp), and a
