@@ -71,14 +71,16 @@ inline void half_kick(ParticleSet& p, double dt) {
 // streaming[1]) (NeighborBuilder::needs_rebuild_streaming explains why that is enough); then
 // `absolute2`, if given, receives the largest squared displacement without it (both tests are
 // sufficient, so a list stays valid while either holds).
-inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                         const std::vector<double>& z0, double Lx = 0, double Ly = 0,
-                         std::array<double, 2> streaming = {0.0, 0.0}, double* absolute2 = nullptr) {
+namespace integrator_detail {
+// kFold: fold x/y into one period; kStreaming: also the displacement relative to the streaming.
+// Compiled per case so that each loop carries only the work its run needs.
+template <bool kFold, bool kStreaming>
+inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
+                            const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
+                            double& max2_out, double& max2a_out) {
   const std::size_t n = p.owned();  // ghosts follow their owners
   const double h = 0.5 * dt;
-  // One period at most: a particle moves far less than half a box between rebuilds.
-  const double inf = std::numeric_limits<double>::infinity();
-  const double hx = Lx > 0 ? 0.5 * Lx : inf, hy = Ly > 0 ? 0.5 * Ly : inf;
+  const double hx = 0.5 * Lx, hy = 0.5 * Ly;
   const double sa = streaming[0], sb = streaming[1];
   double max2 = 0, max2a = 0;
 #pragma omp parallel if (n >= kParallelThreshold)
@@ -109,16 +111,37 @@ inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x
       z[i] += dt * vz;
       double dx = x[i] - rx[i], dy = y[i] - ry[i];
       const double dz = z[i] - rz[i];
-      dx = dx > hx ? dx - Lx : (dx < -hx ? dx + Lx : dx);
-      dy = dy > hy ? dy - Ly : (dy < -hy ? dy + Ly : dy);
+      if constexpr (kFold) {  // branch-free, so the loop stays vectorised: one period where |d| > L/2
+        const double wx = dx > hx ? Lx : 0.0, wx_ = dx < -hx ? Lx : 0.0;
+        const double wy = dy > hy ? Ly : 0.0, wy_ = dy < -hy ? Ly : 0.0;
+        dx = (dx - wx) + wx_;
+        dy = (dy - wy) + wy_;
+      }
       const double yz2 = dy * dy + dz * dz;
       max2a = std::max(max2a, dx * dx + yz2);
-      const double dxs = dx - (sa * rz[i] + sb);
-      max2 = std::max(max2, dxs * dxs + yz2);
+      if constexpr (kStreaming) {
+        const double dxs = dx - (sa * rz[i] + sb);
+        max2 = std::max(max2, dxs * dxs + yz2);
+      }
     }
   }
-  if (absolute2) *absolute2 = max2a;
-  return max2;
+  max2_out = kStreaming ? max2 : max2a;
+  max2a_out = max2a;
+}
+}  // namespace integrator_detail
+
+inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
+                         const std::vector<double>& z0, double Lx = 0, double Ly = 0,
+                         std::array<double, 2> streaming = {0.0, 0.0}, double* absolute2 = nullptr) {
+  using integrator_detail::kick_drift_loop;
+  const bool fold = Lx > 0 && Ly > 0, stream = streaming[0] != 0.0 || streaming[1] != 0.0;
+  double m2 = 0, m2a = 0;
+  if (fold && stream) kick_drift_loop<true, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
+  else if (fold) kick_drift_loop<true, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
+  else if (stream) kick_drift_loop<false, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
+  else kick_drift_loop<false, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
+  if (absolute2) *absolute2 = m2a;
+  return m2;
 }
 
 // Back into the primary box (Lees-Edwards crossings also change v_x by -+ gamma-dot Lz).

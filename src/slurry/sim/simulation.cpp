@@ -311,7 +311,10 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
       streaming_rebuilds_ && strain_since_build >= 0 ? std::array<double, 2>{strain_since_build, -strain_since_build * streaming_z_ref_}
                                                      : std::array<double, 2>{0.0, 0.0};
   double moved2[2] = {0, 0};  // relative to the streaming (if used), absolute
-  moved2[0] = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0, box_.L.x, box_.L.y, streaming, &moved2[1]);
+  // The periods fold the displacements where centres are wrapped between rebuilds: only the
+  // resolved coupling does (before binning); otherwise wraps happen at rebuilds alone.
+  moved2[0] = kick_drift(p_, dt_, list_.x0, list_.y0, list_.z0, resolved_ ? box_.L.x : 0.0,
+                         resolved_ ? box_.L.y : 0.0, streaming, &moved2[1]);
   if (halo_) comm_->max(moved2);  // every rank rebuilds when any must
   time_ += dt_;
   ++steps_;
