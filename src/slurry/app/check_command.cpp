@@ -17,9 +17,11 @@
 namespace slurry {
 namespace {
 
-// Rough throughput for the cost estimate (particle-steps per second per thread), measured with
-// `slurry bench` on the development machine; see docs/performance.md.
-constexpr double kThroughputPerThread = 2.0e6;
+// Rough throughput for the cost estimate (particle-steps per second per thread): the resolved
+// Table I cell measured on the development machine (session 6: `slurry check
+// examples/paper/table1.toml --measure 2000` 5.2e6 on 1 thread, 9.0e6 on 2; docs/performance.md,
+// "Rebuilds"), rounded down; `--measure` gives the real number for a case.
+constexpr double kThroughputPerThread = 4.0e6;
 
 nlohmann::json to_json(const CaseScales& s, const Case& c) {
   nlohmann::json j;
