@@ -103,7 +103,7 @@ bool NeighborBuilder::needs_rebuild(double max_displacement2, const NeighborList
 
 bool NeighborBuilder::needs_rebuild_streaming(double max_displacement2, double strain, const NeighborList& list,
                                               const Box& box) {
-  if (!(strain >= 0)) return true;  // build time unknown (NaN): rebuild now
+  if (!(strain >= 0)) return true;  // build time unknown (NaN): this test cannot vouch for the list
   // kick_drift folds x-displacements into one period: the streaming since the build must stay
   // well below half of it (it does: 0.25 Lx is thousands of steps at any rate).
   if (strain * box.L.z >= 0.25 * box.L.x) return true;

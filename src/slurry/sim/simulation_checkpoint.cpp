@@ -71,7 +71,7 @@ struct CheckpointAccess {
     ar.array("z0", l.z0);
     ar.value("le_offset0", l.le_offset0);
     // The build time (for the streaming rebuild test); a checkpoint written before it was kept
-    // has none: NaN, the next step rebuilds.
+    // has none: NaN, and the absolute test alone decides until the next build.
     if constexpr (Ar::writing) {
       ar.array("time0", std::vector<double>{l.time0});
     } else {
