@@ -39,6 +39,25 @@ void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from) {
   s = std::move(out);
 }
 
+// The per-DEM-step rows: f += beta (u_e - v) + F_b (Eqs. 18, 14), and the drag into the interval's sum.
+void add_drag_rows(std::size_t m, const double* __restrict beta, const double* __restrict uex,
+                   const double* __restrict uey, const double* __restrict uez, const double* __restrict vx,
+                   const double* __restrict vy, const double* __restrict vz, const double* __restrict fbx,
+                   const double* __restrict fby, const double* __restrict fbz, double* __restrict fx,
+                   double* __restrict fy, double* __restrict fz, double* __restrict ax, double* __restrict ay,
+                   double* __restrict az) {
+  for (std::size_t r = 0; r < m; ++r) {
+    const double b = beta[r];
+    const double fdx = b * (uex[r] - vx[r]), fdy = b * (uey[r] - vy[r]), fdz = b * (uez[r] - vz[r]);
+    fx[r] += fdx + fbx[r];
+    fy[r] += fdy + fby[r];
+    fz[r] += fdz + fbz[r];
+    ax[r] += fdx;
+    ay[r] += fdy;
+    az[r] += fdz;
+  }
+}
+
 }  // namespace
 
 FluidParticleCoupling::FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params,
@@ -61,6 +80,7 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
   const std::size_t n = p.owned();
   if (ids_.size() != n) return;  // a new set: nothing to carry over (checked by the callers)
   if (std::equal(ids_.begin(), ids_.end(), p.id.begin())) return;
+  hot_end();
   std::unordered_map<std::int64_t, std::size_t> row;
   row.reserve(n);
   for (std::size_t r = 0; r < n; ++r)
@@ -96,26 +116,24 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   const double vc = g.cell_volume();
   const bool distributed = comm_->distributed();
   follow_ids(p);
+  hot_end();
 
+  // One pass over the particles for steps 1-3's per-cell sums (each sum still receives its terms
+  // in particle order and share order, as in separate passes: the same bits).
   // 1. The drag the particles received over the interval that ends now (Eq. 19): its mean per
-  //    particle, given to the cells with the shares that were in force during the interval.
-  const bool have_interval = steps_accumulated_ > 0 && drag_accumulated_.size() == n && shares_.particles() == n;
-  std::fill(drag_sum_cell_.begin(), drag_sum_cell_.end(), Vec3{});
-  Vec3 particle_total{};
-  if (have_interval) {
-    const double inv = 1.0 / static_cast<double>(steps_accumulated_);
-    for (std::size_t r = 0; r < n; ++r) {
-      const Vec3 f = drag_accumulated_[r] * inv;
-      particle_total += f;
-      for (const CellShare& s : shares_.of(r)) drag_sum_cell_[s.cell] += s.fraction * f;
-    }
-  }
-  exchange_.steps = have_interval ? static_cast<std::size_t>(steps_accumulated_) : 0;
-
-  // 2. Divided approach at the current positions: solid volume per cell, eps (clamped). A
+  //    particle, given to the cells with the shares that were in force during the interval
+  //    (the old row, read before the new one replaces it).
+  // 2. Divided approach at the current positions: solid volume per cell, eps (clamped, below). A
   //    particle that moved less than its slack since its row was computed keeps its row (the
   //    same cells and fractions that recomputing would give).
+  // 3 (sums). Solid momentum per cell, divided by the solid volume below.
+  const bool have_interval = steps_accumulated_ > 0 && drag_accumulated_.size() == n && shares_.particles() == n;
+  std::fill(drag_sum_cell_.begin(), drag_sum_cell_.end(), Vec3{});
+  std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
+  std::fill(u_p_.begin(), u_p_.end(), Vec3{});
+  Vec3 particle_total{};
   {
+    const double inv = have_interval ? 1.0 / static_cast<double>(steps_accumulated_) : 0.0;
     const bool known = shares_.particles() == n && share_position_.size() == n && share_radius_.size() == n &&
                        share_slack_.size() == n;
     if (!known) {
@@ -126,32 +144,43 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     ParticleCellShares& out = shares_scratch_;
     out.offset.resize(n + 1);
     out.share.clear();
+    out.share.reserve(shares_.share.size() + n);
     out.offset[0] = 0;
+    double* vsol = solid_volume_.data();
+    Vec3* mom = u_p_.data();
+    Vec3* dcell = drag_sum_cell_.data();
     for (std::size_t r = 0; r < n; ++r) {
+      if (have_interval) {
+        const Vec3 f = drag_accumulated_[r] * inv;
+        particle_total += f;
+        for (const CellShare& c : shares_.of(r)) dcell[c.cell] += c.fraction * f;
+      }
       const Vec3 x = p.position(r);
+      const double a = p.radius[r];
       const Vec3 d = x - share_position_[r];
       const double moved = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
-      if (known && p.radius[r] == share_radius_[r] && moved < share_slack_[r]) {
-        for (const CellShare& c : shares_.of(r)) out.share.push_back(c);
+      const std::size_t begin = out.share.size();
+      if (known && a == share_radius_[r] && moved < share_slack_[r]) {
+        for (const CellShare& c : shares_.of(r)) out.share.push_back(c);  // rows of 1-8: no memmove call
       } else {
-        divided_shares(g, x, p.radius[r], out.share);
+        divided_shares(g, x, a, out.share);
         share_position_[r] = x;
-        share_radius_[r] = p.radius[r];
-        share_slack_[r] = divided_shares_slack(g, x, p.radius[r]);
+        share_radius_[r] = a;
+        share_slack_[r] = divided_shares_slack(g, x, a);
       }
-      out.offset[r + 1] = out.share.size();
+      const std::size_t end = out.share.size();
+      out.offset[r + 1] = end;
+      const double vp = sphere_volume(a);
+      const Vec3 u = p.velocity(r);
+      for (std::size_t q = begin; q < end; ++q) {
+        const CellShare c = out.share[q];
+        vsol[c.cell] += c.fraction * vp;      // as solid_volume_per_cell
+        mom[c.cell] += (c.fraction * vp) * u;  // Eq. (21)'s numerator
+      }
     }
     std::swap(shares_, shares_scratch_);
   }
-  std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
-  solid_volume_per_cell(shares_, p.radius, solid_volume_);
-  // 3 (sums). Solid momentum per cell, divided by the solid volume below.
-  std::fill(u_p_.begin(), u_p_.end(), Vec3{});
-  for (std::size_t r = 0; r < n; ++r) {
-    const double vp = sphere_volume(p.radius[r]);
-    const Vec3 u = p.velocity(r);
-    for (const CellShare& s : shares_.of(r)) u_p_[s.cell] += (s.fraction * vp) * u;
-  }
+  exchange_.steps = have_interval ? static_cast<std::size_t>(steps_accumulated_) : 0;
   if (distributed) {  // the sums of every rank's particles, in one reduction
     std::vector<double> buf(4 * nc);
     for (std::size_t c = 0; c < nc; ++c) {
@@ -330,8 +359,38 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   rotation_sampled_ = false;
 }
 
+void FluidParticleCoupling::hot_begin() {
+  const std::size_t n = beta_.size();
+  for (int d = 0; d < 3; ++d) {
+    hot_ue_[d].resize(n);
+    hot_fb_[d].resize(n);
+    hot_acc_[d].resize(n);
+  }
+  for (std::size_t r = 0; r < n; ++r) {
+    hot_ue_[0][r] = fluid_velocity_[r].x;
+    hot_ue_[1][r] = fluid_velocity_[r].y;
+    hot_ue_[2][r] = fluid_velocity_[r].z;
+    hot_fb_[0][r] = buoyancy_[r].x;
+    hot_fb_[1][r] = buoyancy_[r].y;
+    hot_fb_[2][r] = buoyancy_[r].z;
+    hot_acc_[0][r] = drag_accumulated_[r].x;
+    hot_acc_[1][r] = drag_accumulated_[r].y;
+    hot_acc_[2][r] = drag_accumulated_[r].z;
+  }
+  hot_ = true;
+}
+
+void FluidParticleCoupling::hot_end() {
+  if (!hot_) return;
+  hot_ = false;
+  const std::size_t n = drag_accumulated_.size();
+  if (hot_acc_[0].size() != n) return;  // cannot happen: every resize of the rows ends the hot state first
+  for (std::size_t r = 0; r < n; ++r) drag_accumulated_[r] = {hot_acc_[0][r], hot_acc_[1][r], hot_acc_[2][r]};
+}
+
 void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation) {
   const std::size_t n = p.owned();
+  hot_end();  // the copies of u_e and the buoyancy are about to go stale
   effective_stress_divergence(fluid, div_stress_);
   fluid_velocity_.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
@@ -351,7 +410,7 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
   sampled_fluid_time_ = fluid.time();
 }
 
-Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque) {
+Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque, bool totals) {
   const std::size_t n = p.owned();
   if (!ready_ || ids_.size() != n || beta_.size() != n)
     throw RuntimeFailure(fmt::format("fluid-particle coupling: {} particles but the last to_fluid saw {} "
@@ -365,6 +424,37 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
     sample_fluid(p, fluid, true);
 
   const double torque_coeff = 8.0 * std::numbers::pi * eta_;  // Eq. (25): 8 pi eta a^3
+  if (!totals) {
+    // The simulation's path: the forces and the interval's drag sum only. The three totals are
+    // reductions the step does not use; without them the loop is a plain stream over the rows.
+    // Same per-particle arithmetic as below, so the forces are the same bits.
+    if (!hot_ || hot_acc_[0].size() != n) hot_begin();
+    // Blocks of rows, each a call with restrict-qualified arguments: with them the compiler
+    // vectorises the loop (16 arrays are past its limit of runtime alias checks otherwise).
+    constexpr std::size_t kBlock = 1024;
+    const std::size_t blocks = (n + kBlock - 1) / kBlock;
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::size_t q = 0; q < blocks; ++q) {
+      const std::size_t r0 = q * kBlock, m = std::min(n, r0 + kBlock) - r0;
+      add_drag_rows(m, beta_.data() + r0, hot_ue_[0].data() + r0, hot_ue_[1].data() + r0, hot_ue_[2].data() + r0,
+                    p.vx.data() + r0, p.vy.data() + r0, p.vz.data() + r0, hot_fb_[0].data() + r0,
+                    hot_fb_[1].data() + r0, hot_fb_[2].data() + r0, p.fx.data() + r0, p.fy.data() + r0,
+                    p.fz.data() + r0, hot_acc_[0].data() + r0, hot_acc_[1].data() + r0, hot_acc_[2].data() + r0);
+    }
+    if (stokes_torque) {
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+      for (std::size_t r = 0; r < n; ++r) {
+        const double a = p.radius[r];
+        const Vec3 l = (torque_coeff * a * a * a) * (omega_fluid_[r] - p.angular_velocity(r));  // Eq. (25)
+        p.tx[r] += l.x;
+        p.ty[r] += l.y;
+        p.tz[r] += l.z;
+      }
+    }
+    ++steps_accumulated_;
+    return {};
+  }
+  hot_end();
   double dx = 0, dy = 0, dz = 0, bx = 0, by = 0, bz = 0, lx = 0, ly = 0, lz = 0;
 #pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz, bx, by, bz, lx, ly, lz) if (n >= kParallelThreshold)
   for (std::size_t r = 0; r < n; ++r) {
@@ -404,6 +494,7 @@ double FluidParticleCoupling::exchange_residual() const {
 // A row: id, beta, drag sum (3), buoyancy (3), fluid rotation (3), fluid velocity (3), share
 // position (3), radius, slack, number of shares, then (cell, fraction) per share.
 void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) {
+  hot_end();
   const std::size_t n = ids_.size();
   if (ids.empty() || n == 0) return;  // before the first to_fluid nothing is held per particle
   if (share_position_.size() != n || share_radius_.size() != n || share_slack_.size() != n) {
@@ -465,6 +556,7 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
 }
 
 void FluidParticleCoupling::unpack(std::span<const double> in) {
+  hot_end();
   if (shares_.offset.empty()) shares_.offset.push_back(0);
   std::size_t at = 0;
   const auto get3 = [&] {

@@ -87,7 +87,9 @@ class FluidParticleCoupling : public ParticleRider {
   // Stokes torque (Eq. 25) to p.tx, p.ty, p.tz. Returns the total drag given to the particles
   // (the part exchanged with the fluid through Eq. 19); last_buoyancy() and last_torque() give
   // the other totals. Not weight: m g is the particles' own body force (Eq. 7).
-  Vec3 add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque);
+  // totals = false (the simulation's step): the same forces, bit for bit, without the three
+  // totals (returns zero; last_buoyancy() and last_torque() keep their last values).
+  Vec3 add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque, bool totals = true);
 
   // |sum particle drag + fluid-side drag| of the last to_fluid (N); zero to round-off.
   double exchange_residual() const;
@@ -148,6 +150,15 @@ class FluidParticleCoupling : public ParticleRider {
   std::vector<Vec3> share_position_;
   std::vector<double> share_radius_, share_slack_;
   ParticleCellShares shares_scratch_;
+  // The per-DEM-step loop's rows as a structure of arrays (u_e(x_r), the buoyancy, the interval's
+  // drag sum), so that it streams two particles per SSE2 operation: copies of fluid_velocity_,
+  // buoyancy_ and drag_accumulated_ made on the first step after a sampling; while hot_ is set,
+  // hot_acc_ is ahead of drag_accumulated_ and hot_end() writes it back (to_fluid, re-sorts,
+  // migration, the checkpoint and the next sampling call it first). Same additions, same bits.
+  std::vector<double> hot_ue_[3], hot_fb_[3], hot_acc_[3];
+  bool hot_ = false;
+  void hot_begin();
+  void hot_end();
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 

@@ -281,7 +281,7 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
   if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_candidates_, wall_tally);
   timers_.walls += since(t);
   if (resolved_) {
-    coupling_->add_to_particles(p_, *fluid_, case_.fluid.stokes_torque);  // drag, buoyancy (Eqs. 14, 18)
+    coupling_->add_to_particles(p_, *fluid_, case_.fluid.stokes_torque, false);  // drag, buoyancy (Eqs. 14, 18)
     const Vec3 g = case_.fluid.gravity;
     if (g.x != 0 || g.y != 0 || g.z != 0)
       for (std::size_t i = 0; i < n; ++i) {

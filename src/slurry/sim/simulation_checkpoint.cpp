@@ -152,6 +152,7 @@ struct CheckpointAccess {
 
   template <class Ar>
   static void coupling(Ar& ar, FluidParticleCoupling& c) {
+    c.hot_end();  // the interval's drag sums back into drag_accumulated_ (saving); a load then overwrites them
     ar.array("eps_filtered", c.eps_filtered_);
     ar.group("shares", [&] { shares(ar, c.shares_); });
     ar.group("shares_previous", [&] { shares(ar, c.shares_previous_); });
