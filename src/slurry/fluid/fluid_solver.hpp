@@ -22,7 +22,9 @@
 // coupling already), so that the coupling, the outputs and the particles' points read any cell.
 // With more ranks than cells along an axis that would be cut the grid falls back to z-slabs,
 // then to the whole grid on every rank (stage 1).
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <span>
@@ -141,5 +143,53 @@ class FluidSolver {
   KrylovWork work_;
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
+
+inline Vec3 FluidSolver::velocity_at(const Vec3& x) const {
+  const FluidGrid& g = grid();
+  const FluidFields& fields = this->fields();
+  double pos[3] = {x.x, x.y, x.z};
+  for (int e = 0; e < 2; ++e)  // periodic (a coordinate well inside [0, L) has floor(x / L) = 0)
+    if (!(pos[e] >= 0.0 && pos[e] < (1.0 - 1e-10) * g.length(e))) pos[e] -= g.length(e) * std::floor(pos[e] / g.length(e));
+  pos[2] = std::clamp(pos[2], 0.0, g.length(2));
+  // Component d lives at x_d = i h_d (faces) and at cell centres in the other two directions:
+  // per axis, the lower node and weight on both lattices, once for the three components.
+  // Stay inside the halo: along d the faces run 0..n (n is the periodic image, or the top wall
+  // for w); across, the cell centres run -1..n (halo: periodic image or wall ghost).
+  int node[2][3];      // [0]: face lattice, [1]: centre lattice
+  double weight[2][3];
+  for (int e = 0; e < 3; ++e) {
+    const double q = pos[e] / g.h(e);
+    for (int lattice = 0; lattice < 2; ++lattice) {
+      const double t = q - (lattice ? 0.5 : 0.0);
+      int i = static_cast<int>(t);  // floor(t), without the libm-style sequence
+      if (t < i) --i;
+      double f = t - i;
+      const int hi = g.n(e) - 1, lo = lattice ? -1 : 0;
+      if (i > hi) { i = hi; f = 1.0; }
+      if (i < lo) { i = lo; f = 0.0; }
+      node[lattice][e] = i;
+      weight[lattice][e] = f;
+    }
+  }
+  const std::size_t sy = g.stride(1), sz = g.stride(2);
+  double out[3];
+  for (int d = 0; d < 3; ++d) {
+    const int lx = d == 0 ? 0 : 1, ly = d == 1 ? 0 : 1, lz = d == 2 ? 0 : 1;
+    const std::size_t base = g.index(node[lx][0], node[ly][1], node[lz][2]);
+    const double wx[2] = {1.0 - weight[lx][0], weight[lx][0]};
+    const double wy[2] = {1.0 - weight[ly][1], weight[ly][1]};
+    const double wz[2] = {1.0 - weight[lz][2], weight[lz][2]};
+    const double* u = fields.velocity[d].data() + base;
+    const std::size_t off[8] = {0, 1, sy, sy + 1, sz, sz + 1, sz + sy, sz + sy + 1};
+    double s = 0.0;
+    for (int c = 0; c < 8; ++c) {
+      // A zero weight adds +-0 (the halo values are finite): no test needed.
+      const double wt = wx[c & 1] * wy[(c >> 1) & 1] * wz[(c >> 2) & 1];
+      s += wt * u[off[c]];
+    }
+    out[d] = s;
+  }
+  return {out[0], out[1], out[2]};
+}
 
 }  // namespace slurry
