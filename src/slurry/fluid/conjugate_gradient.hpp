@@ -45,27 +45,31 @@ KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&
     st.converged = std::isfinite(st.residual);
     return st;
   }
-  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) {
+  // The updates ride along in the sweeps of the reductions that read them (sum and for_each visit
+  // the cells in the same order, so the sums are those of separate sweeps, bit for bit).
+  double rz = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) {
     w.z[c] = inv_diag[c] * w.r[c];
     w.p[c] = w.z[c];
+    return w.r[c] * w.z[c];
   });
-  double rz = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.r[c] * w.z[c]; });
   for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
     apply(w.p, w.q);
     const double pq = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.p[c] * w.q[c]; });
     if (!(pq > 0)) break;  // breakdown (or NaN): report not converged
     const double alpha = rz / pq;
-    g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) {
+    st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) {
       x[c] += alpha * w.p[c];
       w.r[c] -= alpha * w.q[c];
+      return std::abs(w.r[c]);
     });
-    st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); });
     if (st.residual <= threshold) {
       st.converged = true;
       return st;
     }
-    g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.z[c] = inv_diag[c] * w.r[c]; });
-    const double rz_new = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.r[c] * w.z[c]; });
+    const double rz_new = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) {
+      w.z[c] = inv_diag[c] * w.r[c];
+      return w.r[c] * w.z[c];
+    });
     const double beta = rz_new / rz;
     rz = rz_new;
     g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c] + beta * w.p[c]; });
