@@ -134,7 +134,8 @@ void FluidSolver::assemble() {
   // gives every rank every cell (x + 0 is exact); the halos are filled on the whole grid.
   const std::size_t whole = w.storage_size();
   const int i0 = g.offset(0), j0 = g.offset(1), k0 = g.offset(2);
-  std::vector<double> buf(4 * whole, 0.0);
+  std::vector<double>& buf = assemble_buf_;  // kept: no allocation per fluid step
+  buf.assign(4 * whole, 0.0);
   const std::vector<double>* src[4] = {&f_.velocity[0], &f_.velocity[1], &f_.velocity[2], &f_.pressure};
   std::vector<double>* dst[4] = {&whole_.velocity[0], &whole_.velocity[1], &whole_.velocity[2], &whole_.pressure};
   for (int q = 0; q < 4; ++q) {

@@ -141,6 +141,7 @@ class FluidSolver {
   FaceVector a_, mixture_, mass_flux_, predicted_, rhs_, explicit_, scratch_, inv_diag_, coeff_;
   std::vector<double> divergence_, dp_;
   KrylovWork work_;
+  std::vector<double> assemble_buf_;  // assemble()'s whole-grid reduction buffer
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 
