@@ -109,10 +109,13 @@ std::vector<int> Decomposition::partners(int rank, double reach) const {
   return out;
 }
 
+std::string layout_kind(std::array<int, 3> n) {
+  const int split = (n[0] > 1) + (n[1] > 1) + (n[2] > 1);
+  return split == 0 ? "one brick" : split > 1 ? "bricks" : n[2] > 1 ? "z-slabs" : n[1] > 1 ? "y-slabs" : "x-slabs";
+}
+
 std::string Decomposition::describe() const {
-  const int split = (n_[0] > 1) + (n_[1] > 1) + (n_[2] > 1);
-  std::string kind = split == 0 ? "one brick" : split > 1 ? "bricks" : n_[2] > 1 ? "z-slabs" : n_[1] > 1 ? "y-slabs" : "x-slabs";
-  return fmt::format("{} x {} x {} ({})", n_[0], n_[1], n_[2], kind);
+  return fmt::format("{} x {} x {} ({})", n_[0], n_[1], n_[2], layout_kind(n_));
 }
 
 }  // namespace slurry

@@ -17,6 +17,10 @@
 
 namespace slurry {
 
+// "x-slabs", "y-slabs", "z-slabs", "bricks" or "one brick" for px x py x pz bricks (the particles'
+// decomposition and the fluid grid's cut share the names).
+std::string layout_kind(std::array<int, 3> bricks);
+
 class Decomposition {
  public:
   Decomposition() = default;

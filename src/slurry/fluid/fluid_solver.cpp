@@ -8,6 +8,7 @@
 #include <fmt/core.h>
 
 #include "slurry/core/error.hpp"
+#include "slurry/domain/decomposition.hpp"
 #include "slurry/fluid/boundary_conditions.hpp"
 #include "slurry/fluid/convection.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
@@ -121,9 +122,7 @@ FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolv
 std::string FluidSolver::describe_partition() const {
   const std::string cells = fmt::format("{} x {} x {} cells", whole_grid_.nx(), whole_grid_.ny(), whole_grid_.nz());
   if (!partitioned()) return cells + ", whole on every rank";
-  const int cut = (parts_[0] > 1) + (parts_[1] > 1) + (parts_[2] > 1);
-  const char* kind = cut > 1 ? "bricks" : parts_[2] > 1 ? "z-slabs" : parts_[1] > 1 ? "y-slabs" : "x-slabs";
-  return fmt::format("{} in {} x {} x {} {}", cells, parts_[0], parts_[1], parts_[2], kind);
+  return fmt::format("{} in {} x {} x {} {}", cells, parts_[0], parts_[1], parts_[2], layout_kind(parts_));
 }
 
 void FluidSolver::assemble() {
