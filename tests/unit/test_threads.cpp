@@ -97,3 +97,89 @@ TEST(ThreadedPairPass, LubricatedLeesEdwardsMatchesOneThreadAndIsReproducible) {
   Case c = bench::suspension_le_case(2500);
   check_threads(c);
 }
+
+// Simulation::run_steps keeps the team in one parallel region for many steps (two spinning
+// barriers per step, each thread owning its block of rows for the whole step). It must give the
+// trajectory of step() with the same team to the bit, through neighbour rebuilds (where it
+// leaves the region and finishes the step outside), walls, Lees-Edwards, drag and lubrication.
+namespace {
+
+struct Trajectory {
+  std::vector<double> x, v, f;
+  double time = 0;
+  std::int64_t steps = 0;
+  std::uint64_t builds = 0;
+};
+
+Trajectory trajectory(const Case& c, const Packing& pk, int threads, int steps, bool batched) {
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Simulation sim(c, pk);
+  for (std::size_t i = 0; i < sim.particles().owned(); ++i)  // sheared from the start, as bench does
+    sim.particles().vx[i] = sim.shear_rate() * sim.particles().z[i];
+  const std::uint64_t builds0 = sim.neighbor_builds();
+  if (batched) {
+    sim.run_steps(steps / 3);  // in pieces, as the run loop calls it between samples
+    sim.run_steps(steps - steps / 3);
+  } else {
+    for (int k = 0; k < steps; ++k) sim.step();
+  }
+  omp_set_num_threads(before);
+  Trajectory out;
+  const ParticleSet& p = sim.particles();
+  for (std::size_t i = 0; i < p.owned(); ++i) {
+    out.x.insert(out.x.end(), {p.x[i], p.y[i], p.z[i]});
+    out.v.insert(out.v.end(), {p.vx[i], p.vy[i], p.vz[i], p.wx[i], p.wy[i], p.wz[i]});
+    out.f.insert(out.f.end(), {p.fx[i], p.fy[i], p.fz[i], p.tx[i], p.ty[i], p.tz[i]});
+  }
+  out.time = sim.time();
+  out.steps = sim.steps();
+  out.builds = sim.neighbor_builds() - builds0;
+  return out;
+}
+
+void check_run_steps(Case c, int steps) {
+  // A thin skin, so that the steps hold several rebuilds (each one leaves the team's region).
+  c.particles.skin = 0.02 * c.particles.radii[0];
+  Packing pk = Simulation::make_packing(c);
+  for (Vec3& x : pk.position) x = {0.99 * x.x, 0.99 * x.y, 0.5 * c.domain.size.z + 0.99 * (x.z - 0.5 * c.domain.size.z)};
+  ASSERT_GE(pk.position.size(), 2048u);  // above kParallelThreshold: run_steps uses the team
+  for (int threads : {2, 3}) {
+    SCOPED_TRACE(threads);
+    const Trajectory a = trajectory(c, pk, threads, steps, false), b = trajectory(c, pk, threads, steps, true);
+    EXPECT_GE(a.builds, 2u);  // rebuilds inside the batched steps, not only at the start
+    EXPECT_EQ(a.builds, b.builds);
+    EXPECT_EQ(a.steps, b.steps);
+    EXPECT_EQ(a.time, b.time);
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.v, b.v);
+    EXPECT_EQ(a.f, b.f);
+  }
+}
+
+}  // namespace
+
+TEST(RunSteps, GranularBetweenWallsBitIdenticalToStep) { check_run_steps(bench::granular_case(2500), 600); }
+
+TEST(RunSteps, LubricatedLeesEdwardsBitIdenticalToStep) { check_run_steps(bench::suspension_le_case(2500), 300); }
+
+// The paper's pair model with the prescribed flow's drag between walls (the packed pass).
+TEST(RunSteps, SuspensionWithDragBitIdenticalToStep) { check_run_steps(bench::suspension_case(0.05, 2500), 300); }
+
+// A team that is not given its threads (run_steps inside another parallel region) steps alone.
+TEST(RunSteps, InsideAParallelRegionFallsBackToStep) {
+  Case c = bench::granular_case(2500);
+  const Packing pk = Simulation::make_packing(c);
+  const Trajectory a = trajectory(c, pk, 1, 50, false);
+  Trajectory b;
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(2);
+#pragma omp parallel num_threads(2)
+  {
+#pragma omp single
+    b = trajectory(c, pk, 1, 50, true);
+  }
+  omp_set_num_threads(before);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.v, b.v);
+}

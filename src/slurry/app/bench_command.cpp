@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -113,7 +114,7 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
   r.shear_rate = sim.shear_rate();
 
   t1 = Clock::now();
-  for (std::int64_t i = 0; i < r.pre_steps; ++i) sim.step();
+  sim.run_steps(r.pre_steps);
   r.pre_shear_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   const Memory mem = memory_now();
   r.rss_after = mem.rss;
@@ -126,8 +127,10 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
   const std::uint64_t builds0 = sim.neighbor_builds();
   t1 = Clock::now();
   for (std::int64_t i = 1; i <= r.steps; ++i) {
-    if (i % sample_every != 0) {
-      sim.step();
+    if (i % sample_every != 0) {  // the plain steps up to the next sample (or the end) at once
+      const std::int64_t next = std::min(r.steps + 1, (i / sample_every + 1) * sample_every);
+      sim.run_steps(next - i);
+      i = next - 1;
       continue;
     }
     const StressSample s = sim.step_sampled();

@@ -103,9 +103,9 @@ nlohmann::json measure_throughput(const Case& c, long steps, int threads) {
   Simulation sim(c, Simulation::make_packing(c));
   const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_build).count();
   const long warm = std::max<long>(s.coupling_interval, steps / 10);
-  for (long k = 0; k < warm; ++k) sim.step();
+  sim.run_steps(warm);
   const auto t0 = std::chrono::steady_clock::now();
-  for (long k = 0; k < steps; ++k) sim.step();
+  sim.run_steps(steps);
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double n = static_cast<double>(sim.particles().size());
   const double rate = static_cast<double>(steps) * n / secs;

@@ -1,6 +1,8 @@
 #include "slurry/core/parallel.hpp"
 #include "slurry/coupling/prescribed_flow.hpp"
 
+#include <omp.h>
+
 #include <cmath>
 
 #include "slurry/core/error.hpp"
@@ -18,13 +20,25 @@ void PrescribedShearFlow::update_drag_coefficients(const ParticleSet& p, std::ve
   const std::size_t n = p.owned();
   beta.resize(n);
   if (drag_ == DragLaw::Stokes) {
-    // Independent of the slip: the same every coupling, recomputed only because the particles
-    // are re-sorted and migrate between couplings.
-    for (std::size_t i = 0; i < n; ++i) beta[i] = stokes_beta(p.radius[i], eta_);
+    update_drag_coefficients_rows(p, beta, 0, n);
     return;
   }
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel if (n >= kParallelThreshold)
+  {
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
+    update_drag_coefficients_rows(p, beta, n * t / team, n * (t + 1) / team);
+  }
+}
+
+void PrescribedShearFlow::update_drag_coefficients_rows(const ParticleSet& p, std::vector<double>& beta, std::size_t lo,
+                                                        std::size_t hi) const {
+  if (drag_ == DragLaw::Stokes) {
+    // Independent of the slip: the same every coupling, recomputed only because the particles
+    // are re-sorted and migrate between couplings.
+    for (std::size_t i = lo; i < hi; ++i) beta[i] = stokes_beta(p.radius[i], eta_);
+    return;
+  }
+  for (std::size_t i = lo; i < hi; ++i) {
     const Vec3 slip{velocity_x(p.z[i]) - p.vx[i], -p.vy[i], -p.vz[i]};
     beta[i] = di_felice_beta(p.radius[i], norm(slip), eps_, rho_, eta_);
   }
@@ -36,23 +50,18 @@ Vec3 PrescribedShearFlow::add_forces(ParticleSet& p, const std::vector<double>& 
   double dx = 0, dy = 0, dz = 0;
 #pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz) if (n >= kParallelThreshold)
   for (std::size_t i = 0; i < n; ++i) {
-    const double b = beta[i];
-    const double fx = b * (velocity_x(p.z[i]) - p.vx[i]), fy = -b * p.vy[i], fz = -b * p.vz[i];
-    p.fx[i] += fx;
-    p.fy[i] += fy;
-    p.fz[i] += fz;
-    dx += fx;
-    dy += fy;
-    dz += fz;
-    if (gravity) {
-      // (m - V rho_e) g = m (1 - rho_e/rho_p) g
-      const double m_net = (1.0 / p.inv_mass[i]) * (1.0 - rho_ / rho_p_);
-      p.fx[i] += m_net * g_.x;
-      p.fy[i] += m_net * g_.y;
-      p.fz[i] += m_net * g_.z;
-    }
+    const Vec3 f = add_force_on(p, beta, i, gravity);
+    dx += f.x;
+    dy += f.y;
+    dz += f.z;
   }
   return {dx, dy, dz};
+}
+
+void PrescribedShearFlow::add_forces_rows(ParticleSet& p, const std::vector<double>& beta, std::size_t lo,
+                                          std::size_t hi) const {
+  const bool gravity = g_.x != 0 || g_.y != 0 || g_.z != 0;
+  for (std::size_t i = lo; i < hi; ++i) add_force_on(p, beta, i, gravity);
 }
 
 }  // namespace slurry

@@ -38,7 +38,28 @@ class PrescribedShearFlow {
   // Returns the total drag force on the particles (momentum taken from the imposed flow).
   Vec3 add_forces(ParticleSet& p, const std::vector<double>& beta) const;
 
+  // The same for the particles [lo, hi) only, by one thread (Simulation::steps' team); beta
+  // already has a value per particle.
+  void update_drag_coefficients_rows(const ParticleSet& p, std::vector<double>& beta, std::size_t lo, std::size_t hi) const;
+  void add_forces_rows(ParticleSet& p, const std::vector<double>& beta, std::size_t lo, std::size_t hi) const;
+
  private:
+  // Particle i's drag (returned) added to its force, with its net weight where gravity is set.
+  Vec3 add_force_on(ParticleSet& p, const std::vector<double>& beta, std::size_t i, bool gravity) const {
+    const double b = beta[i];
+    const double fx = b * (velocity_x(p.z[i]) - p.vx[i]), fy = -b * p.vy[i], fz = -b * p.vz[i];
+    p.fx[i] += fx;
+    p.fy[i] += fy;
+    p.fz[i] += fz;
+    if (gravity) {
+      // (m - V rho_e) g = m (1 - rho_e/rho_p) g
+      const double m_net = (1.0 / p.inv_mass[i]) * (1.0 - rho_ / rho_p_);
+      p.fx[i] += m_net * g_.x;
+      p.fy[i] += m_net * g_.y;
+      p.fz[i] += m_net * g_.z;
+    }
+    return {fx, fy, fz};
+  }
   double shear_rate_ = 0, z0_ = 0, eps_ = 1, rho_ = 1e3, eta_ = 1e-3;
   Vec3 g_{};
   double rho_p_ = 1e3;

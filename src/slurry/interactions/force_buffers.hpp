@@ -13,6 +13,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "slurry/core/team_barrier.hpp"
+
 namespace slurry {
 
 struct ForceBuffers {
@@ -22,6 +24,7 @@ struct ForceBuffers {
   std::vector<std::int32_t> slot;                    // per listed pair: -1 (partner in the same block) or its foreign slot
   std::vector<std::vector<std::uint32_t>> foreign;   // per thread: the partners outside its block, sorted, once each
   std::vector<std::vector<double>> f;                // per thread: 6 doubles (fx fy fz tx ty tz) per foreign slot
+  TeamBarrier barrier;                               // the pass's one barrier: foreign shares complete
 
   // Splits the CSR list (first: rows + 1 offsets, partner) among `team` threads.
   void build(int team, const std::vector<std::uint32_t>& first, const std::vector<std::uint32_t>& partner);

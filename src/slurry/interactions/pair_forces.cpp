@@ -432,6 +432,16 @@ inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const Inter
 // sums its own particles' forces into p.f / p.t and a partner in another block into its foreign
 // buffer (`slot`), added after the loop (add_foreign_shares). The thread's rows of p.f / p.t are
 // zeroed here: nobody else writes them before the loop's end.
+//
+// The split is made before the region (plan_team_rows) for the team the region is expected to
+// get, so that the region needs no barrier to agree on it; only a team of another size (the
+// region nested in another one) makes it again, inside, behind `omp single`. Every thread
+// compares its team with the same `planned` value, so all of them take the same branch.
+inline int plan_team_rows(const NeighborList& list, ForceBuffers& buf, std::size_t n) {
+  const int team = n >= kParallelThreshold && !omp_in_parallel() ? omp_get_max_threads() : 1;
+  if (team > 1 && !buf.fits(team, n, list.partner.size())) buf.build(team, list.first, list.partner);
+  return team > 1 ? team : 0;
+}
 struct TeamRows {
   int t = 0, team = 1;
   bool direct = true;
@@ -439,18 +449,15 @@ struct TeamRows {
   const std::int32_t* slot = nullptr;
   double* ff = nullptr;
 };
-inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceBuffers& buf, std::size_t n) {
+inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceBuffers& buf, std::size_t n,
+                                int planned) {
   TeamRows r;
   r.t = omp_get_thread_num();
   r.team = omp_get_num_threads();
   r.direct = r.team == 1;
-  if (!r.direct) {
-    const bool stale = !buf.fits(r.team, n, list.partner.size());
-#pragma omp barrier
-    if (stale) {
+  if (!r.direct && r.team != planned) {
 #pragma omp single
-      buf.build(r.team, list.first, list.partner);
-    }
+    buf.build(r.team, list.first, list.partner);
   }
   r.row_lo = r.direct ? 0 : buf.row_begin[r.t];
   r.row_hi = r.direct ? n : buf.row_begin[r.t + 1];
@@ -464,9 +471,9 @@ inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceB
 
 // The other threads' shares of this block's particles, in thread order. (`direct` is the same
 // for the whole team, so every thread meets the same barriers.)
-inline void add_foreign_shares(ParticleSet& p, const ForceBuffers& buf, const TeamRows& r) {
+inline void add_foreign_shares(ParticleSet& p, ForceBuffers& buf, const TeamRows& r) {
   if (r.direct) return;
-#pragma omp barrier
+  buf.barrier.arrive_and_wait(r.team);  // every thread's foreign shares are written
   for (int u = 0; u < r.team; ++u) {
     if (u == r.t) continue;
     const std::vector<std::uint32_t>& js = buf.foreign[u];
@@ -499,17 +506,13 @@ inline bool packed_pays(const InteractionModel& model) {
 
 // The packed pass (above) over this thread's rows: no stress tallies.
 template <bool kLeesEdwards>
-void packed_pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
-                      const AmbientShear& flow, double dt, ForceBuffers& buf) {
-  const std::size_t n = p.size();
-  refresh_reach2(p, list, model, buf);
+void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                      const AmbientShear& flow, double dt, ForceBuffers& buf, const TeamRows& rows) {
   const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;  // as pair_pass
   LaneConstants lanes[4];
   for (int r = 0; r < 2; ++r)
     for (int s = 0; s < 2; ++s) lanes[2 * r + s] = lane_constants(model.pair[r][s]);
-#pragma omp parallel if (n >= kParallelThreshold)
   {
-    const TeamRows rows = begin_team_rows(p, list, buf, n);
     const PackedPass pass{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
                           p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
                           p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
@@ -523,22 +526,29 @@ void packed_pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel
   }
 }
 
+template <bool kLeesEdwards>
+void packed_pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                      const AmbientShear& flow, double dt, ForceBuffers& buf) {
+  const std::size_t n = p.size();
+  refresh_reach2(p, list, model, buf);
+  const int planned = plan_team_rows(list, buf, n);
+#pragma omp parallel if (n >= kParallelThreshold)
+  packed_pass_rows<kLeesEdwards>(p, list, model, box, flow, dt, buf, begin_team_rows(p, list, buf, n, planned));
+}
+
 // kLeesEdwards: the box has Lees-Edwards images (set_pair_forces picks at run time), so that
 // the minimum image of a pair without them has no per-pair test of the box kind.
 template <bool kTally, bool kLeesEdwards>
-void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
-               const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally) {
-  const std::size_t n = p.size(), n_owned = p.owned();
+void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                    const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally, const TeamRows& rows) {
+  const std::size_t n_owned = p.owned();
   // The undisturbed flow's rotation rate, omega = curl(u)/2 = (0, gamma-dot/2, 0).
   // Used only with lubrication.frame = "flow"; the default takes the particles' own velocities.
   const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;
   const Vec3 omega_flow{0.0, 0.5 * lub_shear, 0.0};
   const Vec3* const flow_u = flow.flow_velocity;  // resolved fluid (null otherwise)
   const Vec3* const flow_w = flow.flow_rotation;
-  refresh_reach2(p, list, model, buf);
-#pragma omp parallel if (n >= kParallelThreshold)
   {
-    const TeamRows rows = begin_team_rows(p, list, buf, n);
     const int t = rows.t, team = rows.team;
     const std::size_t row_lo = rows.row_lo, row_hi = rows.row_hi;
     const std::int32_t* __restrict slot = rows.slot;
@@ -757,6 +767,16 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   }
 }
 
+template <bool kTally, bool kLeesEdwards>
+void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+               const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally) {
+  const std::size_t n = p.size();
+  refresh_reach2(p, list, model, buf);
+  const int planned = plan_team_rows(list, buf, n);
+#pragma omp parallel if (n >= kParallelThreshold)
+  pair_pass_rows<kTally, kLeesEdwards>(p, list, model, box, flow, dt, buf, tally, begin_team_rows(p, list, buf, n, planned));
+}
+
 }  // namespace
 
 void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
@@ -772,6 +792,26 @@ void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel&
   }
 }
 
+void prepare_team_pair_forces(const ParticleSet& p, NeighborList& list, const InteractionModel& model,
+                              ForceBuffers& buffers, int team) {
+  refresh_reach2(p, list, model, buffers);
+  if (team > 1 && !buffers.fits(team, p.size(), list.partner.size())) buffers.build(team, list.first, list.partner);
+}
+
+void set_pair_forces_in_team(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                             const AmbientShear& flow, double dt, ForceBuffers& buffers) {
+  const std::size_t n = p.size();
+  const TeamRows rows = begin_team_rows(p, list, buffers, n, buffers.team);
+  // The same choice of pass as set_pair_forces without a tally.
+  if (box.lees_edwards) {
+    if (packed_pays(model)) packed_pass_rows<true>(p, list, model, box, flow, dt, buffers, rows);
+    else pair_pass_rows<false, true>(p, list, model, box, flow, dt, buffers, nullptr, rows);
+  } else {
+    if (packed_pays(model)) packed_pass_rows<false>(p, list, model, box, flow, dt, buffers, rows);
+    else pair_pass_rows<false, false>(p, list, model, box, flow, dt, buffers, nullptr, rows);
+  }
+}
+
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
                      std::vector<std::uint32_t>& out) {
   out.clear();
@@ -781,17 +821,13 @@ void wall_candidates(const ParticleSet& p, const InteractionModel& model, const 
   }
 }
 
-void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity,
-                     const AmbientShear& flow, double dt, const std::vector<std::uint32_t>& candidates,
-                     WallTally* tally) {
-  (void)flow;  // sphere-wall lubrication uses the velocity relative to the wall (docs/physics.md)
-  const std::size_t n = candidates.size();
-  const double Lz = box.L.z;
-  double fbx = 0, fby = 0, fbz = 0, ftx = 0, fty = 0, ftz = 0;
-  long contacts = 0;
-#pragma omp parallel for schedule(static) reduction(+ : fbx, fby, fbz, ftx, fty, ftz, contacts) if (n >= kParallelThreshold)
-  for (std::size_t q = 0; q < n; ++q) {
-    const std::size_t i = candidates[q];
+namespace {
+// Particle i against both walls: its forces and torques added, the walls' forces summed into
+// fb (bottom) and ft (top), its contacts counted.
+inline void wall_forces_on(ParticleSet& p, const InteractionModel& model, double Lz, double wall_velocity, double dt,
+                           std::size_t i, double& fbx, double& fby, double& fbz, double& ftx, double& fty, double& ftz,
+                           long& contacts) {
+  {
     const PairConstants& c = model.wall[p.species[i]];
     const double a = p.radius[i];
     const Vec3 v = p.velocity(i), w = p.angular_velocity(i);
@@ -836,11 +872,35 @@ void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& b
       else { fbx += f.x; fby += f.y; fbz += f.z; }
     }
   }
+}
+}  // namespace
+
+void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity,
+                     const AmbientShear& flow, double dt, const std::vector<std::uint32_t>& candidates,
+                     WallTally* tally) {
+  (void)flow;  // sphere-wall lubrication uses the velocity relative to the wall (docs/physics.md)
+  const std::size_t n = candidates.size();
+  const double Lz = box.L.z;
+  double fbx = 0, fby = 0, fbz = 0, ftx = 0, fty = 0, ftz = 0;
+  long contacts = 0;
+#pragma omp parallel for schedule(static) reduction(+ : fbx, fby, fbz, ftx, fty, ftz, contacts) if (n >= kParallelThreshold)
+  for (std::size_t q = 0; q < n; ++q)
+    wall_forces_on(p, model, Lz, wall_velocity, dt, candidates[q], fbx, fby, fbz, ftx, fty, ftz, contacts);
   if (tally) {
     tally->force_bottom = {fbx, fby, fbz};
     tally->force_top = {ftx, fty, ftz};
     tally->contacts = contacts;
   }
+}
+
+void add_wall_forces_rows(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity, double dt,
+                          const std::vector<std::uint32_t>& candidates, std::size_t row_lo, std::size_t row_hi) {
+  const auto q0 = std::lower_bound(candidates.begin(), candidates.end(), static_cast<std::uint32_t>(row_lo));
+  const auto q1 = std::lower_bound(q0, candidates.end(), static_cast<std::uint32_t>(row_hi));
+  double fbx = 0, fby = 0, fbz = 0, ftx = 0, fty = 0, ftz = 0;
+  long contacts = 0;
+  for (auto q = q0; q != q1; ++q)
+    wall_forces_on(p, model, box.L.z, wall_velocity, dt, *q, fbx, fby, fbz, ftx, fty, ftz, contacts);
 }
 
 }  // namespace slurry

@@ -45,6 +45,22 @@ void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& b
                      const AmbientShear& flow, double dt, const std::vector<std::uint32_t>& candidates,
                      WallTally* tally);
 
+// The same passes for a team that runs many steps in one parallel region (Simulation::steps),
+// without tallies. Before the region: the list's per-pair reach and the split of its rows for a
+// team of `team` threads (thread t owns rows [buffers.row_begin[t], buffers.row_begin[t + 1]);
+// one thread: all rows). Then every thread of that team calls set_pair_forces_in_team: it sets
+// p.f / p.t of its rows as set_pair_forces does, to the same bits (the same blocks, the same
+// sums in the same order), and returns after the pass's one barrier (buffers.barrier) and its
+// foreign shares, so its rows are complete and no other thread writes them.
+void prepare_team_pair_forces(const ParticleSet& p, NeighborList& list, const InteractionModel& model,
+                              ForceBuffers& buffers, int team);
+void set_pair_forces_in_team(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                             const AmbientShear& flow, double dt, ForceBuffers& buffers);
+// One thread: add_wall_forces for the candidates among the particles [row_lo, row_hi) (the
+// candidates are in ascending order), no tally.
+void add_wall_forces_rows(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity, double dt,
+                          const std::vector<std::uint32_t>& candidates, std::size_t row_lo, std::size_t row_hi);
+
 // The particles within a wall's interaction reach plus `skin`.
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
                      std::vector<std::uint32_t>& out);

@@ -6,6 +6,8 @@
 #include <limits>
 #include <vector>
 
+#include <omp.h>
+
 #include "slurry/core/parallel.hpp"
 #include "slurry/domain/box.hpp"
 #include "slurry/particles/particle_set.hpp"
@@ -37,23 +39,37 @@ struct KickArrays {
         inv_mass(p.inv_mass.data()), inv_inertia(p.inv_inertia.data()) {}
 };
 
+// The static block of `team` threads' share of n items that thread t takes (as schedule(static)
+// would, up to where the remainder goes).
+inline std::array<std::size_t, 2> static_block(std::size_t n, int t, int team) {
+  return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team),
+          n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team)};
+}
+
+// v += dt/2 F/m, omega += dt/2 T/I for the particles [lo, hi) (one thread's rows in
+// Simulation::steps' team).
+inline void half_kick_rows(ParticleSet& p, double dt, std::size_t lo, std::size_t hi) {
+  const double h = 0.5 * dt;
+  const KickArrays a(p);  // per thread: shared, the pointers would be reloaded from the team's frame
+#pragma omp simd
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double im = a.inv_mass[i] * h, ii = a.inv_inertia[i] * h;
+    a.vx[i] += im * a.fx[i];
+    a.vy[i] += im * a.fy[i];
+    a.vz[i] += im * a.fz[i];
+    a.wx[i] += ii * a.tx[i];
+    a.wy[i] += ii * a.ty[i];
+    a.wz[i] += ii * a.tz[i];
+  }
+}
+
 // v += dt/2 F/m, omega += dt/2 T/I.
 inline void half_kick(ParticleSet& p, double dt) {
   const std::size_t n = p.owned();  // ghosts follow their owners
-  const double h = 0.5 * dt;
 #pragma omp parallel if (n >= kParallelThreshold)
   {
-    const KickArrays a(p);  // per thread: shared, the pointers would be reloaded from the team's frame
-#pragma omp for simd schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double im = a.inv_mass[i] * h, ii = a.inv_inertia[i] * h;
-      a.vx[i] += im * a.fx[i];
-      a.vy[i] += im * a.fy[i];
-      a.vz[i] += im * a.fz[i];
-      a.wx[i] += ii * a.tx[i];
-      a.wy[i] += ii * a.ty[i];
-      a.wz[i] += ii * a.tz[i];
-    }
+    const auto b = static_block(n, omp_get_thread_num(), omp_get_num_threads());
+    half_kick_rows(p, dt, b[0], b[1]);
   }
 }
 
@@ -74,18 +90,17 @@ inline void half_kick(ParticleSet& p, double dt) {
 namespace integrator_detail {
 // kFold: fold x/y into one period; kStreaming: also the displacement relative to the streaming.
 // Compiled per case so that each loop carries only the work its run needs.
+// The particles [lo, hi); max2, max2a: the largest squared displacements found, raised here.
 template <bool kFold, bool kStreaming>
-inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
+inline void kick_drift_rows(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
                             const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
-                            double& max2_out, double& max2a_out) {
-  const std::size_t n = p.owned();  // ghosts follow their owners
+                            std::size_t lo, std::size_t hi, double& max2_io, double& max2a_io) {
   const double h = 0.5 * dt;
   const double hx = 0.5 * Lx, hy = 0.5 * Ly;
   const double sa = streaming[0], sb = streaming[1];
-  double max2 = 0, max2a = 0;
-#pragma omp parallel if (n >= kParallelThreshold)
+  double max2 = max2_io, max2a = max2a_io;
   {
-    const KickArrays a(p);  // per thread (see half_kick)
+    const KickArrays a(p);  // per thread (see half_kick_rows)
     // Not restrict: callers may pass the positions themselves as the reference (tests do).
     double* x = p.x.data();
     double* y = p.y.data();
@@ -96,8 +111,8 @@ inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>
     // `simd`: iterations are independent (a caller passing x0 = p.x has only a dependence within
     // one iteration, kept in order), and the max reduction is exact in any order, so the loop
     // may use packed instructions without changing a bit of the result.
-#pragma omp for simd schedule(static) reduction(max : max2, max2a)
-    for (std::size_t i = 0; i < n; ++i) {
+#pragma omp simd reduction(max : max2, max2a)
+    for (std::size_t i = lo; i < hi; ++i) {
       const double im = a.inv_mass[i] * h, ii = a.inv_inertia[i] * h;
       const double vx = a.vx[i] + im * a.fx[i], vy = a.vy[i] + im * a.fy[i], vz = a.vz[i] + im * a.fz[i];
       a.vx[i] = vx;
@@ -125,10 +140,41 @@ inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>
       }
     }
   }
+  max2_io = max2;
+  max2a_io = max2a;
+}
+
+template <bool kFold, bool kStreaming>
+inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
+                            const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
+                            double& max2_out, double& max2a_out) {
+  const std::size_t n = p.owned();  // ghosts follow their owners
+  double max2 = 0, max2a = 0;
+#pragma omp parallel if (n >= kParallelThreshold) reduction(max : max2, max2a)
+  {
+    const auto b = static_block(n, omp_get_thread_num(), omp_get_num_threads());
+    kick_drift_rows<kFold, kStreaming>(p, dt, x0, y0, z0, Lx, Ly, streaming, b[0], b[1], max2, max2a);
+  }
   max2_out = kStreaming ? max2 : max2a;
   max2a_out = max2a;
 }
 }  // namespace integrator_detail
+
+// kick_drift for the particles [lo, hi) only, by one thread (Simulation::run_steps' team): raises
+// `moved2` (what kick_drift returns) and `absolute2` by this block's displacements.
+inline void kick_drift_range(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
+                             const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
+                             std::size_t lo, std::size_t hi, double& moved2, double& absolute2) {
+  using integrator_detail::kick_drift_rows;
+  const bool fold = Lx > 0 && Ly > 0, stream = streaming[0] != 0.0 || streaming[1] != 0.0;
+  double m2 = 0, m2a = 0;
+  if (fold && stream) kick_drift_rows<true, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
+  else if (fold) kick_drift_rows<true, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
+  else if (stream) kick_drift_rows<false, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
+  else kick_drift_rows<false, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
+  moved2 = std::max(moved2, stream ? m2 : m2a);
+  absolute2 = std::max(absolute2, m2a);
+}
 
 inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
                          const std::vector<double>& z0, double Lx = 0, double Ly = 0,

@@ -307,7 +307,19 @@ RunResult run_case(const Case& c, const RunOptions& opt) {
         }
       }
     } else {
-      sim.step();
+      // The plain steps from s to e at once (Simulation::run_steps keeps one parallel region for
+      // them): none of them samples, and the loop's per-step work below (a frame, a checkpoint,
+      // a stop) can fall only on e. At most kBatch steps, so that signals and progress are seen.
+      constexpr long kBatch = 256;
+      const auto plain = [&](long q) { return q < total_steps && q % sample_every != 0 && !in_window(q); };
+      const auto boundary = [&](long q) {
+        return (vtk && q % vtk_every == 0) || (checkpoint_every > 0 && q % checkpoint_every == 0) ||
+               (opt.stop_after_steps > 0 && q - first_step + 1 >= opt.stop_after_steps);
+      };
+      long e = s;
+      while (e - s + 1 < kBatch && !boundary(e) && plain(e + 1)) ++e;
+      sim.run_steps(e - s + 1);
+      s = e;
     }
     // every vtk_every steps, and the last step unless a frame was written shortly before it
     if (vtk && (s % vtk_every == 0 || (s == total_steps && s % vtk_every > vtk_every / 2))) write_vtk();

@@ -301,15 +301,29 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
   timers_.coupling += since(t);
 }
 
-void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
-  auto t = Clock::now();
-  if (box_.lees_edwards) box_.le_offset = std::fmod(box_.le_velocity * (time_ + dt_), box_.L.x);
+std::array<double, 2> Simulation::streaming_since_build(double time, double& strain_since_build) const {
   // Displacements since the build relative to the imposed shear (NeighborBuilder::
   // needs_rebuild_streaming): u = gamma-dot (z - z_ref) e_x streams x by strain (z0 - z_ref).
-  const double strain_since_build = streaming_rebuilds_ ? shear_rate_ * (time_ + dt_ - list_.time0) : 0.0;
-  const std::array<double, 2> streaming =
-      streaming_rebuilds_ && strain_since_build >= 0 ? std::array<double, 2>{strain_since_build, -strain_since_build * streaming_z_ref_}
-                                                     : std::array<double, 2>{0.0, 0.0};
+  strain_since_build = streaming_rebuilds_ ? shear_rate_ * (time + dt_ - list_.time0) : 0.0;
+  return streaming_rebuilds_ && strain_since_build >= 0
+             ? std::array<double, 2>{strain_since_build, -strain_since_build * streaming_z_ref_}
+             : std::array<double, 2>{0.0, 0.0};
+}
+
+bool Simulation::needs_rebuild(const double moved2[2], double strain_since_build, const Box& box) const {
+  // Either test alone keeps the list complete: rebuild only when both fail (the absolute one
+  // holds longer while the particles do not yet stream, e.g. a dry bed starting at rest).
+  return NeighborBuilder::needs_rebuild(moved2[1], list_, box) &&
+         (!streaming_rebuilds_ || NeighborBuilder::needs_rebuild_streaming(moved2[0], strain_since_build, list_, box));
+}
+
+void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) { after_drift(drift(), pair_tally, wall_tally); }
+
+bool Simulation::drift() {
+  auto t = Clock::now();
+  if (box_.lees_edwards) box_.le_offset = std::fmod(box_.le_velocity * (time_ + dt_), box_.L.x);
+  double strain_since_build = 0;
+  const std::array<double, 2> streaming = streaming_since_build(time_, strain_since_build);
   double moved2[2] = {0, 0};  // relative to the streaming (if used), absolute
   // The periods fold the displacements where centres are wrapped between rebuilds: only the
   // resolved coupling does (before binning); otherwise wraps happen at rebuilds alone.
@@ -319,11 +333,11 @@ void Simulation::advance(PairTally* pair_tally, WallTally* wall_tally) {
   time_ += dt_;
   ++steps_;
   timers_.integration += since(t);
-  // Either test alone keeps the list complete: rebuild only when both fail (the absolute one
-  // holds longer while the particles do not yet stream, e.g. a dry bed starting at rest).
-  const bool rebuild = NeighborBuilder::needs_rebuild(moved2[1], list_, box_) &&
-                       (!streaming_rebuilds_ ||
-                        NeighborBuilder::needs_rebuild_streaming(moved2[0], strain_since_build, list_, box_));
+  return needs_rebuild(moved2, strain_since_build, box_);
+}
+
+void Simulation::after_drift(bool rebuild, PairTally* pair_tally, WallTally* wall_tally) {
+  auto t = Clock::now();
   if (rebuild) {
     rebuild_neighbors();
     timers_.neighbors += since(t);

@@ -79,6 +79,11 @@ class Simulation {
   static Packing make_packing(const Case& c);
 
   void step();                  // one DEM step
+  // k DEM steps, as k calls of step() (the same trajectory to the bit), in one parallel region
+  // where it can (one rank, no resolved fluid, a team of threads, at least kParallelThreshold
+  // particles): a parallel region per pass cost more than the work of a small system's step
+  // (docs/performance.md, "One parallel region per step").
+  void run_steps(long k);
   // Sampling window: the stress of a sample is the mean over `sample_window()` consecutive DEM
   // steps, not one step, so that it does not alias with motions periodic in the step: the fluid
   // coupling interval, and the step-to-step alternation of an over-stiff lubricated network
@@ -134,6 +139,18 @@ class Simulation {
   // the step; 0 for a probe, so that evaluating a state twice does not change it).
   void evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt);
   void advance(PairTally* pair_tally, WallTally* wall_tally);
+  // advance() in two halves: the first half kick and the drift (true: the list must be rebuilt),
+  // then the rest of the step.
+  bool drift();
+  void after_drift(bool rebuild, PairTally* pair_tally, WallTally* wall_tally);
+  std::array<double, 2> streaming_since_build(double time, double& strain_since_build) const;
+  bool needs_rebuild(const double moved2[2], double strain_since_build, const Box& box) const;
+  // run_steps' team: up to k whole steps in one parallel region; returns those completed. Stops
+  // early (rebuild = true) after the drift of a step whose list must be rebuilt: after_drift
+  // finishes that step outside the region.
+  bool team_steps_apply() const;
+  long team_steps(long k, bool& rebuild);
+  bool team_refused_ = false;  // a region got fewer threads than asked: plain steps from then on
   void rebuild_neighbors();
   void sample_lubrication_flow();  // u_e and (1/2) curl u_e at each particle (frame "flow", resolved)
   // Several ranks: the sampled sums (a window's tallies, kinetic energy, the lubrication

@@ -1,0 +1,166 @@
+// Simulation::run_steps: many DEM steps in one OpenMP parallel region.
+//
+// Why: a step of the granular bench (4,000 particles) takes some 40 us on two threads, and each
+// OpenMP fork/join costs 2.7 us and each barrier 1.4 us on this machine (libgomp wakes its
+// threads with a system call; core/team_barrier.hpp). With a region per pass (kick-drift, pairs,
+// half kick) and the pair pass's barriers that was a quarter of the step. Here the team stays
+// up for many steps and meets at two spinning barriers per step:
+//   1. after the kick-drift: every thread's largest displacement is known, and every thread
+//      takes the same rebuild decision from them (a maximum, exact in any order);
+//   2. inside the pair pass (set_pair_forces_in_team): every thread's shares of partners in
+//      other threads' blocks are written.
+// Each thread owns the pair pass's block of rows (ForceBuffers::row_begin) for the whole step:
+// it completes its particles' forces (pair terms, the other threads' shares, walls, drag), kicks
+// them, drifts them in the next step. No other thread writes them, and the partner positions and
+// velocities that other threads read change only after barrier 2 of the step that read them.
+// The result is the trajectory of step() with a team of the same size, to the bit: the same
+// blocks, the same sums in the same order per particle (tests/unit/test_threads.cpp).
+//
+// A step that needs a new neighbour list leaves the region after its drift; after_drift()
+// rebuilds and finishes it with the per-pass regions, and the next region starts.
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "slurry/core/parallel.hpp"
+#include "slurry/core/team_barrier.hpp"
+#include "slurry/particles/integrator.hpp"
+#include "slurry/sim/simulation.hpp"
+
+namespace slurry {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+inline double lap(Clock::time_point& t) {
+  const auto now = Clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+}  // namespace
+
+bool Simulation::team_steps_apply() const {
+  return !team_refused_ && !halo_ && !resolved_ && !omp_in_parallel() && omp_get_max_threads() > 1 &&
+         p_.owned() >= kParallelThreshold;
+}
+
+void Simulation::run_steps(long k) {
+  long done = 0;
+  while (done < k) {
+    if (!team_steps_apply()) {
+      step();
+      ++done;
+      continue;
+    }
+    bool rebuild = false;
+    done += team_steps(k - done, rebuild);
+    if (rebuild) {  // the region stopped after this step's drift
+      after_drift(true, nullptr, nullptr);
+      ++done;
+    }
+  }
+}
+
+long Simulation::team_steps(long k, bool& rebuild) {
+  const int team = omp_get_max_threads();
+  prepare_team_pair_forces(p_, list_, model_, buffers_, team);
+  constexpr int kPad = 8;  // one cache line per thread's maxima
+  std::vector<double> maxima(static_cast<std::size_t>(team) * kPad, 0.0);
+  TeamBarrier barrier;
+  const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
+  const Vec3 g = case_.fluid.gravity;
+  const bool weight = !has_fluid_ && (g.x != 0 || g.y != 0 || g.z != 0);  // as evaluate_forces
+  long done = 0;
+  bool stop = false, refused = false;
+  StepTimers lapped;
+  double time_end = time_, le_offset_end = box_.le_offset;
+  std::int64_t steps_end = steps_;
+
+#pragma omp parallel num_threads(team)
+  {
+    const int t = omp_get_thread_num();
+    const bool master = t == 0;
+    if (omp_get_num_threads() != team) {  // the same answer in every thread: all skip
+      if (master) refused = true;
+    } else {
+      const std::size_t lo = buffers_.row_begin[t], hi = buffers_.row_begin[t + 1];
+      Box box = box_;  // per thread: its Lees-Edwards offset advances with its own copy of the time
+      double time = time_;
+      std::int64_t steps = steps_;
+      auto clock = Clock::now();
+      for (long s = 0; s < k; ++s) {
+        // --- drift (as Simulation::drift) ---
+        if (box.lees_edwards) box.le_offset = std::fmod(box.le_velocity * (time + dt_), box.L.x);
+        double strain_since_build = 0;
+        const std::array<double, 2> streaming = streaming_since_build(time, strain_since_build);
+        double* mine = &maxima[static_cast<std::size_t>(t) * kPad];
+        mine[0] = mine[1] = 0.0;
+        kick_drift_range(p_, dt_, list_.x0, list_.y0, list_.z0, 0.0, 0.0, streaming, lo, hi, mine[0], mine[1]);
+        barrier.arrive_and_wait(team);  // 1: every block's displacements
+        double moved2[2] = {0, 0};
+        for (int u = 0; u < team; ++u) {
+          moved2[0] = std::max(moved2[0], maxima[static_cast<std::size_t>(u) * kPad]);
+          moved2[1] = std::max(moved2[1], maxima[static_cast<std::size_t>(u) * kPad + 1]);
+        }
+        time += dt_;
+        ++steps;
+        if (master) lapped.integration += lap(clock);
+        if (needs_rebuild(moved2, strain_since_build, box)) {
+          if (master) stop = true;
+          break;  // every thread: the decision is the same
+        }
+        // --- the rest of the step (as after_drift without rebuild, evaluate_forces, half_kick) ---
+        if (has_fluid_ && steps % coupling_interval_ == 0) {
+          flow_.update_drag_coefficients_rows(p_, beta_, lo, hi);
+          if (master) lapped.coupling += lap(clock);
+        }
+        set_pair_forces_in_team(p_, list_, model_, box, ambient, dt_, buffers_);  // 2: inside
+        if (master) lapped.pairs += lap(clock);
+        if (!box.lees_edwards) {
+          add_wall_forces_rows(p_, model_, box, wall_velocity_, dt_, wall_candidates_, lo, hi);
+          if (master) lapped.walls += lap(clock);
+        }
+        if (has_fluid_) {
+          flow_.add_forces_rows(p_, beta_, lo, hi);
+        } else if (weight) {
+          for (std::size_t i = lo; i < hi; ++i) {
+            const double m = 1.0 / p_.inv_mass[i];
+            p_.fx[i] += m * g.x;
+            p_.fy[i] += m * g.y;
+            p_.fz[i] += m * g.z;
+          }
+        }
+        if (master) lapped.coupling += lap(clock);
+        half_kick_rows(p_, dt_, lo, hi);
+        if (master) {
+          lapped.integration += lap(clock);
+          done = s + 1;
+        }
+      }
+      if (master) {
+        time_end = time;
+        steps_end = steps;
+        le_offset_end = box.le_offset;
+      }
+    }
+  }
+  if (refused) {
+    team_refused_ = true;
+    rebuild = false;
+    return 0;
+  }
+  time_ = time_end;
+  steps_ = steps_end;
+  box_.le_offset = le_offset_end;
+  timers_.integration += lapped.integration;
+  timers_.pairs += lapped.pairs;
+  timers_.walls += lapped.walls;
+  timers_.coupling += lapped.coupling;
+  rebuild = stop;
+  return done;
+}
+
+}  // namespace slurry
