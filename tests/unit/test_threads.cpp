@@ -144,7 +144,7 @@ void check_run_steps(Case c, int steps) {
   Packing pk = Simulation::make_packing(c);
   for (Vec3& x : pk.position) x = {0.99 * x.x, 0.99 * x.y, 0.5 * c.domain.size.z + 0.99 * (x.z - 0.5 * c.domain.size.z)};
   ASSERT_GE(pk.position.size(), 2048u);  // above kParallelThreshold: run_steps uses the team
-  for (int threads : {2, 3}) {
+  for (int threads : {1, 2, 3}) {  // one thread: the same loop without barriers
     SCOPED_TRACE(threads);
     const Trajectory a = trajectory(c, pk, threads, steps, false), b = trajectory(c, pk, threads, steps, true);
     EXPECT_GE(a.builds, 2u);  // rebuilds inside the batched steps, not only at the start

@@ -91,7 +91,10 @@ namespace integrator_detail {
 // kFold: fold x/y into one period; kStreaming: also the displacement relative to the streaming.
 // Compiled per case so that each loop carries only the work its run needs.
 // The particles [lo, hi); max2, max2a: the largest squared displacements found, raised here.
-template <bool kFold, bool kStreaming>
+// kPreKick: first the previous step's closing half kick (v += dt/2 F/m with the same forces),
+// kept in registers: Simulation::run_steps fuses it into the next step's pass, the same two
+// additions in the same order as half_kick then kick_drift, one pass over the arrays less.
+template <bool kFold, bool kStreaming, bool kPreKick = false>
 inline void kick_drift_rows(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
                             const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
                             std::size_t lo, std::size_t hi, double& max2_io, double& max2a_io) {
@@ -114,13 +117,23 @@ inline void kick_drift_rows(ParticleSet& p, double dt, const std::vector<double>
 #pragma omp simd reduction(max : max2, max2a)
     for (std::size_t i = lo; i < hi; ++i) {
       const double im = a.inv_mass[i] * h, ii = a.inv_inertia[i] * h;
-      const double vx = a.vx[i] + im * a.fx[i], vy = a.vy[i] + im * a.fy[i], vz = a.vz[i] + im * a.fz[i];
+      double vx0 = a.vx[i], vy0 = a.vy[i], vz0 = a.vz[i];
+      double wx0 = a.wx[i], wy0 = a.wy[i], wz0 = a.wz[i];
+      if constexpr (kPreKick) {
+        vx0 += im * a.fx[i];
+        vy0 += im * a.fy[i];
+        vz0 += im * a.fz[i];
+        wx0 += ii * a.tx[i];
+        wy0 += ii * a.ty[i];
+        wz0 += ii * a.tz[i];
+      }
+      const double vx = vx0 + im * a.fx[i], vy = vy0 + im * a.fy[i], vz = vz0 + im * a.fz[i];
       a.vx[i] = vx;
       a.vy[i] = vy;
       a.vz[i] = vz;
-      a.wx[i] += ii * a.tx[i];
-      a.wy[i] += ii * a.ty[i];
-      a.wz[i] += ii * a.tz[i];
+      a.wx[i] = wx0 + ii * a.tx[i];
+      a.wy[i] = wy0 + ii * a.ty[i];
+      a.wz[i] = wz0 + ii * a.tz[i];
       x[i] += dt * vx;
       y[i] += dt * vy;
       z[i] += dt * vz;
@@ -161,17 +174,19 @@ inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>
 }  // namespace integrator_detail
 
 // kick_drift for the particles [lo, hi) only, by one thread (Simulation::run_steps' team): raises
-// `moved2` (what kick_drift returns) and `absolute2` by this block's displacements.
+// `moved2` (what kick_drift returns) and `absolute2` by this block's displacements. With
+// `pre_kick`, half_kick(p, dt) of these particles first, in the same pass (kick_drift_rows).
+// (No periodic fold: run_steps does not run the resolved coupling, the one that wraps centres.)
 inline void kick_drift_range(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                             const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
+                             const std::vector<double>& z0, std::array<double, 2> streaming, bool pre_kick,
                              std::size_t lo, std::size_t hi, double& moved2, double& absolute2) {
   using integrator_detail::kick_drift_rows;
-  const bool fold = Lx > 0 && Ly > 0, stream = streaming[0] != 0.0 || streaming[1] != 0.0;
+  const bool stream = streaming[0] != 0.0 || streaming[1] != 0.0;
   double m2 = 0, m2a = 0;
-  if (fold && stream) kick_drift_rows<true, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
-  else if (fold) kick_drift_rows<true, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
-  else if (stream) kick_drift_rows<false, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
-  else kick_drift_rows<false, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
+  if (stream && pre_kick) kick_drift_rows<false, true, true>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
+  else if (stream) kick_drift_rows<false, true>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
+  else if (pre_kick) kick_drift_rows<false, false, true>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
+  else kick_drift_rows<false, false>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
   moved2 = std::max(moved2, stream ? m2 : m2a);
   absolute2 = std::max(absolute2, m2a);
 }

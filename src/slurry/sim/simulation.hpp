@@ -149,6 +149,7 @@ class Simulation {
   // early (rebuild = true) after the drift of a step whose list must be rebuilt: after_drift
   // finishes that step outside the region.
   bool team_steps_apply() const;
+  int team_size() const;
   long team_steps(long k, bool& rebuild);
   bool team_refused_ = false;  // a region got fewer threads than asked: plain steps from then on
   void rebuild_neighbors();

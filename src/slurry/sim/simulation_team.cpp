@@ -42,10 +42,12 @@ inline double lap(Clock::time_point& t) {
 }
 }  // namespace
 
-bool Simulation::team_steps_apply() const {
-  return !team_refused_ && !halo_ && !resolved_ && !omp_in_parallel() && omp_get_max_threads() > 1 &&
-         p_.owned() >= kParallelThreshold;
-}
+// One thread (one asked for, or fewer particles than kParallelThreshold, where step() does not
+// split either) runs the same loop with no barriers over all rows: it still saves a pass per
+// step (the closing half kick fused into the next drift).
+bool Simulation::team_steps_apply() const { return !team_refused_ && !halo_ && !resolved_ && !omp_in_parallel(); }
+
+int Simulation::team_size() const { return p_.owned() >= kParallelThreshold ? omp_get_max_threads() : 1; }
 
 void Simulation::run_steps(long k) {
   long done = 0;
@@ -65,7 +67,8 @@ void Simulation::run_steps(long k) {
 }
 
 long Simulation::team_steps(long k, bool& rebuild) {
-  const int team = omp_get_max_threads();
+  if (k <= 0) return 0;
+  const int team = team_size();
   prepare_team_pair_forces(p_, list_, model_, buffers_, team);
   constexpr int kPad = 8;  // one cache line per thread's maxima
   std::vector<double> maxima(static_cast<std::size_t>(team) * kPad, 0.0);
@@ -86,11 +89,13 @@ long Simulation::team_steps(long k, bool& rebuild) {
     if (omp_get_num_threads() != team) {  // the same answer in every thread: all skip
       if (master) refused = true;
     } else {
-      const std::size_t lo = buffers_.row_begin[t], hi = buffers_.row_begin[t + 1];
+      const std::size_t lo = team == 1 ? 0 : buffers_.row_begin[t];
+      const std::size_t hi = team == 1 ? p_.owned() : buffers_.row_begin[t + 1];
       Box box = box_;  // per thread: its Lees-Edwards offset advances with its own copy of the time
       double time = time_;
       std::int64_t steps = steps_;
       auto clock = Clock::now();
+      bool stop_here = false;
       for (long s = 0; s < k; ++s) {
         // --- drift (as Simulation::drift) ---
         if (box.lees_edwards) box.le_offset = std::fmod(box.le_velocity * (time + dt_), box.L.x);
@@ -98,7 +103,8 @@ long Simulation::team_steps(long k, bool& rebuild) {
         const std::array<double, 2> streaming = streaming_since_build(time, strain_since_build);
         double* mine = &maxima[static_cast<std::size_t>(t) * kPad];
         mine[0] = mine[1] = 0.0;
-        kick_drift_range(p_, dt_, list_.x0, list_.y0, list_.z0, 0.0, 0.0, streaming, lo, hi, mine[0], mine[1]);
+        // From the second step on, the previous step's closing half kick is done in this pass.
+        kick_drift_range(p_, dt_, list_.x0, list_.y0, list_.z0, streaming, s > 0, lo, hi, mine[0], mine[1]);
         barrier.arrive_and_wait(team);  // 1: every block's displacements
         double moved2[2] = {0, 0};
         for (int u = 0; u < team; ++u) {
@@ -110,6 +116,7 @@ long Simulation::team_steps(long k, bool& rebuild) {
         if (master) lapped.integration += lap(clock);
         if (needs_rebuild(moved2, strain_since_build, box)) {
           if (master) stop = true;
+          stop_here = true;
           break;  // every thread: the decision is the same
         }
         // --- the rest of the step (as after_drift without rebuild, evaluate_forces, half_kick) ---
@@ -133,13 +140,15 @@ long Simulation::team_steps(long k, bool& rebuild) {
             p_.fz[i] += m * g.z;
           }
         }
-        if (master) lapped.coupling += lap(clock);
-        half_kick_rows(p_, dt_, lo, hi);
         if (master) {
-          lapped.integration += lap(clock);
+          lapped.coupling += lap(clock);
           done = s + 1;
         }
       }
+      // The last step's closing half kick (the earlier ones went into the next step's drift). A
+      // region stopped for a rebuild did it in the drift of the step it stopped at.
+      if (!stop_here) half_kick_rows(p_, dt_, lo, hi);
+      if (master) lapped.integration += lap(clock);
       if (master) {
         time_end = time;
         steps_end = steps;
