@@ -196,3 +196,74 @@ TEST(NeighborList, StreamingRebuildTestMissesNoPair) {
   EXPECT_TRUE(NeighborBuilder::needs_rebuild_streaming(0.0, std::numeric_limits<double>::quiet_NaN(), l, box));
   EXPECT_FALSE(NeighborBuilder::needs_rebuild_streaming(0.0, 0.0, l, box));
 }
+
+// NeighborList::row_image: the pair pass skips the x-y minimum image for the rows marked 0 at
+// the build. That is exact while positions are not wrapped between builds and the rebuild tests
+// hold: on the streaming motion of the test above (walls, the engine's rule: rebuild when both
+// tests fail), at every step, every listed pair of an unmarked row has a raw separation within
+// half the box in x and y (the minimum image would not change it), and the marked rows are a
+// minority (the faces' layers). With wraps between builds (the resolved coupling), every row is
+// marked.
+TEST(NeighborList, ImageRowsStayExactBetweenRebuilds) {
+  Box box;
+  box.set_size({60e-6, 50e-6, 200e-6});
+  const double rate = 2000.0, dt = 1e-8;
+  ParticleSet p = random_particles(500, box, 11);
+  const double cut = 10.5e-6, skin = 0.5e-6;
+  NeighborBuilder b;
+  b.configure(box, cut, skin);
+  NeighborList l;
+  l.skin = skin;
+  l.cutoff = cut + skin;
+  std::vector<std::uint32_t> order;
+  const std::vector<double> cut2{(cut + skin) * (cut + skin)};
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 0.02);  // m/s
+  double t = 0;
+  std::size_t marked = 0, rows = 0, builds = 0, checked = 0, wrong = 0;
+  const auto rebuild = [&] {
+    wrap_into_box(p, box);
+    b.build(p, l, box, cut2, 1, order);
+    l.time0 = t;
+    mark_image_rows(p, l, box);
+    for (std::uint8_t m : l.row_image) marked += m;
+    rows += l.row_image.size();
+    ++builds;
+  };
+  rebuild();
+  std::vector<double> own(3 * p.size());
+  for (double& v : own) v = g(rng);
+  for (int step = 1; step <= 3000; ++step) {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::size_t k = 3 * static_cast<std::size_t>(p.id[i]);
+      p.vx[i] = rate * p.z[i] + own[k];
+      p.vy[i] = own[k + 1];
+      p.vz[i] = own[k + 2];
+    }
+    const double strain = rate * (t + dt - l.time0);
+    double m2_absolute = 0;
+    const double m2 = kick_drift(p, dt, l.x0, l.y0, l.z0, 0.0, 0.0, {strain, 0.0}, &m2_absolute);
+    t += dt;
+    if (NeighborBuilder::needs_rebuild(m2_absolute, l, box) && NeighborBuilder::needs_rebuild_streaming(m2, strain, l, box)) {
+      rebuild();
+      continue;
+    }
+    for (std::size_t i = 0; i + 1 < l.first.size(); ++i) {
+      if (l.row_image[i]) continue;
+      for (std::uint32_t q = l.first[i]; q < l.first[i + 1]; ++q) {
+        const std::uint32_t j = l.partner[q];
+        ++checked;
+        if (std::abs(p.x[j] - p.x[i]) > 0.5 * box.L.x || std::abs(p.y[j] - p.y[i]) > 0.5 * box.L.y) ++wrong;
+      }
+    }
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_GT(checked, 1000000u) << marked << " of " << rows << " rows marked, " << builds << " builds";
+  EXPECT_GE(builds, 3u);  // the flags were made again at rebuilds, from streamed positions
+  EXPECT_GT(marked, 0u);
+  EXPECT_LT(2 * marked, rows);  // most rows need no image
+  // Wrapped between builds: no row may skip the image.
+  l.wraps_between_builds = true;
+  mark_image_rows(p, l, box);
+  for (std::uint8_t m : l.row_image) EXPECT_EQ(m, 1);
+}

@@ -64,6 +64,12 @@ inline void release_history(const PairHistory& hist, std::uint32_t q) {
 using simd2::v2d;
 using simd2::v2i;
 
+// The one-loop pass's software prefetch of the partners' positions pays once the positions
+// outgrow a core's L2 cache (docs/performance.md, "Linear cost and memory": 10-30% of the pair
+// pass at 1e6 particles); below that its check and three prefetches are 6 of the screening's ~50
+// instructions per listed pair for nothing (granular, 4,000 particles). 3 x 8 B x 32,768 = 768 KiB.
+inline bool prefetch_pays(std::size_t rows) { return rows > 32768; }
+
 // The constants of an ordered species pair as the packed stages read them, 2 r + s indexing a
 // table of four. A pair without repulsion or lubrication gets the cut-off -inf, so that the cut-
 // off test (h < cut) is also the switch.
@@ -355,7 +361,8 @@ __attribute__((noinline)) void flush_block(PairBlock& b, const PackedPass& s) {
 template <bool kLeesEdwards>
 void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, const Box& box,
                  const int* __restrict species, const std::uint32_t* __restrict first,
-                 const std::uint32_t* __restrict partner, const double* __restrict reach2, std::size_t n_pairs) {
+                 const std::uint32_t* __restrict partner, const double* __restrict reach2, std::size_t n_pairs,
+                 const std::uint8_t* __restrict row_image) {
   PairBlock b;
   // Locals, so that the stores into the block do not make the compiler reload them per pair.
   const double* __restrict px = s.px;
@@ -369,10 +376,12 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
     const double xr = px[i], yr = py[i], zr = pz[i];
     const std::uint32_t q_end = first[i + 1];  // a local: the stores below cannot change it
     const std::uint32_t kind_r = 2 * static_cast<std::uint32_t>(species[i]);
+    const bool image = row_image[i];  // NeighborList::row_image
     bool any = false;
     for (std::uint32_t q = first[i]; q < q_end; ++q) {
       const std::uint32_t j = partner[q];
-      if (q + kPrefetchAhead < n_pairs) {  // as in pair_pass
+      if (q + kPrefetchAhead < n_pairs) {  // as in pair_pass (here always: the lubricated
+                                            // systems' step is slower with the check, measured)
         const std::uint32_t ja = partner[q + kPrefetchAhead];
         __builtin_prefetch(px + ja);
         __builtin_prefetch(py + ja);
@@ -381,7 +390,7 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
       int zs = 0;
       Vec3 d{px[j] - xr, py[j] - yr, pz[j] - zr};
       if constexpr (kLeesEdwards) d = bx.minimum_image(d, zs);
-      else d = bx.minimum_image_xy(d);  // no per-pair Lees-Edwards test
+      else if (image) d = bx.minimum_image_xy(d);  // no per-pair Lees-Edwards test; interior rows none
       const double dist2 = norm2(d);
       if (dist2 >= reach2[q]) {
         release_history(hist, q);
@@ -414,8 +423,9 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
 // Shared by both passes: the pairs' squared reach, once per neighbour rebuild
 // (NeighborList::reach2): the same product (a_r + a_s + reach) * (a_r + a_s + reach) that the
 // loop compared against before.
-inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const InteractionModel& model, ForceBuffers& buf) {
-  const bool rebuilt = list.reach2.size() != list.partner.size();
+inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const InteractionModel& model, ForceBuffers& buf,
+                           const Box& box) {
+  const bool rebuilt = list.reach2.size() != list.partner.size() || list.row_image.size() + 1 != list.first.size();
   if (!rebuilt) return;
   list.reach2.resize(list.partner.size());
   for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
@@ -424,6 +434,7 @@ inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const Inter
       const double reach_dist = p.radius[i] + p.radius[j] + model.pair[p.species[i]][p.species[j]].reach;
       list.reach2[q] = reach_dist * reach_dist;
     }
+  mark_image_rows(p, list, box);
   buf.team = 0;  // the split (below) is the list's
 }
 
@@ -521,7 +532,7 @@ void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel
                           lanes, &model, flow.flow_velocity, flow.flow_rotation, box.le_velocity, lub_shear,
                           0.5 * lub_shear, dt};
     packed_rows<kLeesEdwards>(rows.row_lo, rows.row_hi, pass, box, p.species.data(), list.first.data(),
-                              list.partner.data(), list.reach2.data(), list.partner.size());
+                              list.partner.data(), list.reach2.data(), list.partner.size(), list.row_image.data());
     add_foreign_shares(p, buf, rows);
   }
 }
@@ -530,7 +541,7 @@ template <bool kLeesEdwards>
 void packed_pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                       const AmbientShear& flow, double dt, ForceBuffers& buf) {
   const std::size_t n = p.size();
-  refresh_reach2(p, list, model, buf);
+  refresh_reach2(p, list, model, buf, box);
   const int planned = plan_team_rows(list, buf, n);
 #pragma omp parallel if (n >= kParallelThreshold)
   packed_pass_rows<kLeesEdwards>(p, list, model, box, flow, dt, buf, begin_team_rows(p, list, buf, n, planned));
@@ -577,6 +588,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
     const std::uint32_t* __restrict partner = list.partner.data();
     const std::size_t n_pairs = list.partner.size();
     constexpr std::size_t kPrefetchAhead = 8;
+    const std::size_t prefetch_end = prefetch_pays(p.size()) ? n_pairs : 0;  // none in a small system
     const double* __restrict reach2 = list.reach2.data();
     const PairHistory hist{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()};
     const Box bx = box;
@@ -590,8 +602,10 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
         kTally && local.separation_range > 0 ? PairTally::kSeparationBins / local.separation_range : 0.0;
     const int nbins = kTally ? local.bins : 0;
     const double Lz = box.L.z;
+    const std::uint8_t* __restrict row_image = list.row_image.data();
     for (std::size_t i = row_lo; i < row_hi; ++i) {
       const Vec3 xr{px[i], py[i], pz[i]};
+      const bool image = row_image[i];
       // Most listed pairs are out of reach (granular: 96%; the skin is wider than every cut-off),
       // and most particles of a dry packing have no pair in reach at all: the particle's own
       // velocities and radius are loaded, and its force sums added, only once a pair of it is
@@ -606,7 +620,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
       const std::uint32_t q_end = first[i + 1];  // a local: the force stores cannot change it
       for (std::uint32_t q = first[i]; q < q_end; ++q) {
         const std::uint32_t j = partner[q];
-        if (q + kPrefetchAhead < n_pairs) {
+        if (q + kPrefetchAhead < prefetch_end) {
           // The partner a few pairs ahead: its position loads are the screening's cache misses
           // once the arrays outgrow the caches (docs/performance.md, "Linear cost and memory").
           const std::uint32_t ja = partner[q + kPrefetchAhead];
@@ -617,7 +631,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
         int zs = 0;
         Vec3 d{px[j] - xr.x, py[j] - xr.y, pz[j] - xr.z};
         if constexpr (kLeesEdwards) d = bx.minimum_image(d, zs);
-        else d = bx.minimum_image_xy(d);
+        else if (image) d = bx.minimum_image_xy(d);  // interior rows need none (NeighborList::row_image)
         const double dist2 = norm2(d);
         if (dist2 >= reach2[q]) {  // (a_r + a_s + reach)^2, per pair (NeighborList::reach2)
           release_history(hist, q);
@@ -771,7 +785,7 @@ template <bool kTally, bool kLeesEdwards>
 void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                const AmbientShear& flow, double dt, ForceBuffers& buf, PairTally* tally) {
   const std::size_t n = p.size();
-  refresh_reach2(p, list, model, buf);
+  refresh_reach2(p, list, model, buf, box);
   const int planned = plan_team_rows(list, buf, n);
 #pragma omp parallel if (n >= kParallelThreshold)
   pair_pass_rows<kTally, kLeesEdwards>(p, list, model, box, flow, dt, buf, tally, begin_team_rows(p, list, buf, n, planned));
@@ -793,8 +807,8 @@ void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel&
 }
 
 void prepare_team_pair_forces(const ParticleSet& p, NeighborList& list, const InteractionModel& model,
-                              ForceBuffers& buffers, int team) {
-  refresh_reach2(p, list, model, buffers);
+                              const Box& box, ForceBuffers& buffers, int team) {
+  refresh_reach2(p, list, model, buffers, box);
   if (team > 1 && !buffers.fits(team, p.size(), list.partner.size())) buffers.build(team, list.first, list.partner);
 }
 

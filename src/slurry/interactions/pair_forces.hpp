@@ -53,7 +53,7 @@ void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& b
 // sums in the same order), and returns after the pass's one barrier (buffers.barrier) and its
 // foreign shares, so its rows are complete and no other thread writes them.
 void prepare_team_pair_forces(const ParticleSet& p, NeighborList& list, const InteractionModel& model,
-                              ForceBuffers& buffers, int team);
+                              const Box& box, ForceBuffers& buffers, int team);
 void set_pair_forces_in_team(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                              const AmbientShear& flow, double dt, ForceBuffers& buffers);
 // One thread: add_wall_forces for the candidates among the particles [row_lo, row_hi) (the

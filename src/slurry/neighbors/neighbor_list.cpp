@@ -240,4 +240,22 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
   ++list.builds;
 }
 
+void mark_image_rows(const ParticleSet& p, NeighborList& list, const Box& box) {
+  const std::size_t rows = list.first.empty() ? 0 : list.first.size() - 1;
+  // Exact only if no listed separation can reach half the box: at most the listing distance at
+  // the build, plus the skin it may change by before the next.
+  const double span = list.cutoff + list.skin;
+  const bool exact = !list.wraps_between_builds && span < 0.5 * box.L.x && span < 0.5 * box.L.y;
+  list.row_image.assign(rows, exact ? 0 : 1);
+  if (!exact) return;
+  for (std::size_t i = 0; i < rows; ++i)
+    for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const std::uint32_t j = list.partner[q];
+      if (std::abs(p.x[j] - p.x[i]) > 0.5 * box.L.x || std::abs(p.y[j] - p.y[i]) > 0.5 * box.L.y) {
+        list.row_image[i] = 1;
+        break;
+      }
+    }
+}
+
 }  // namespace slurry

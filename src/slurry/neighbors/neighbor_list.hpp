@@ -24,6 +24,15 @@ struct NeighborList {
   // match partner (list_pairs and a checkpoint read clear it), so that the pass rejects the pairs
   // out of reach with one load and one compare (no radius, species or constants lookups).
   std::vector<double> reach2;
+  // Filled with reach2: 1 for a row (particle) with a pair whose separation needs the x-y minimum
+  // image, 0 for the rest (the interior of the box: most rows), whose pairs the pass takes as they
+  // are. Exact between builds while positions are not wrapped between them and a pair's
+  // separation moves by at most the skin (what the rebuild tests guarantee), if the list's reach
+  // plus the skin is under half the box in x and y: a pair that needed no image at the build then
+  // cannot come to need one, nor the reverse. Otherwise (wraps_between_builds: the resolved
+  // coupling wraps the centres at every coupling; or a box too small) every row is 1.
+  std::vector<std::uint8_t> row_image;
+  bool wraps_between_builds = false;
   std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
   double le_offset0 = 0;            // Lees-Edwards offset at the last build
   // Simulation time of the last build (set by the caller; NaN: unknown, e.g. a checkpoint
@@ -35,6 +44,10 @@ struct NeighborList {
 
   std::size_t pairs() const { return partner.size(); }
 };
+
+// Sets list.row_image from the current positions (the pair pass calls it with reach2, once per
+// build).
+void mark_image_rows(const ParticleSet& p, NeighborList& list, const Box& box);
 
 // The tangential spring of a touching pair, by the pair's ids (lower first), kept across a
 // rebuild (and sent with a particle that changes rank).

@@ -276,6 +276,7 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
     ambient.flow_rotation = flow_w_.data();
   }
   timers_.integration += since(t);
+  list_.wraps_between_builds = resolved_;  // the coupling wraps centres (NeighborList::row_image)
   set_pair_forces(p_, list_, model_, box_, ambient, history_dt, buffers_, pair_tally);  // p.f, p.t = pair terms
   timers_.pairs += since(t);
   if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_candidates_, wall_tally);

@@ -69,7 +69,8 @@ void Simulation::run_steps(long k) {
 long Simulation::team_steps(long k, bool& rebuild) {
   if (k <= 0) return 0;
   const int team = team_size();
-  prepare_team_pair_forces(p_, list_, model_, buffers_, team);
+  list_.wraps_between_builds = false;  // never the resolved coupling here (team_steps_apply)
+  prepare_team_pair_forces(p_, list_, model_, box_, buffers_, team);
   constexpr int kPad = 8;  // one cache line per thread's maxima
   std::vector<double> maxima(static_cast<std::size_t>(team) * kPad, 0.0);
   TeamBarrier barrier;
