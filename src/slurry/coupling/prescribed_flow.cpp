@@ -61,7 +61,27 @@ Vec3 PrescribedShearFlow::add_forces(ParticleSet& p, const std::vector<double>& 
 void PrescribedShearFlow::add_forces_rows(ParticleSet& p, const std::vector<double>& beta, std::size_t lo,
                                           std::size_t hi) const {
   const bool gravity = g_.x != 0 || g_.y != 0 || g_.z != 0;
-  for (std::size_t i = lo; i < hi; ++i) add_force_on(p, beta, i, gravity);
+  if (gravity) {
+    for (std::size_t i = lo; i < hi; ++i) add_force_on(p, beta, i, true);
+    return;
+  }
+  // add_force_on without gravity, through non-aliasing pointers so that the loop vectorises: the
+  // same expressions (velocity_x, b (u - v_x), -b v_y, -b v_z), the same bits.
+  const double* __restrict b = beta.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  double* __restrict fx = p.fx.data();
+  double* __restrict fy = p.fy.data();
+  double* __restrict fz = p.fz.data();
+  const double rate = shear_rate_, z0 = z0_;
+#pragma omp simd
+  for (std::size_t i = lo; i < hi; ++i) {
+    fx[i] += b[i] * (rate * (z[i] - z0) - vx[i]);
+    fy[i] += -b[i] * vy[i];
+    fz[i] += -b[i] * vz[i];
+  }
 }
 
 }  // namespace slurry
