@@ -1,5 +1,6 @@
 #include "slurry/core/parallel.hpp"
 #include "slurry/sim/simulation.hpp"
+#include "slurry/sim/step_clock.hpp"
 
 #include <fmt/format.h>
 
@@ -251,13 +252,7 @@ void Simulation::rebuild_neighbors() {
 }
 
 namespace {
-using Clock = std::chrono::steady_clock;
-inline double since(Clock::time_point& t) {
-  const auto now = Clock::now();
-  const double s = std::chrono::duration<double>(now - t).count();
-  t = now;
-  return s;
-}
+using Clock = StepClock;
 }  // namespace
 
 void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt) {
@@ -265,7 +260,7 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
   auto t = Clock::now();
   if (halo_) {
     halo_->update_ghosts(p_);  // the owners' positions and velocities of this step
-    timers_.neighbors += since(t);
+    timers_.neighbors += lap(t);
   }
   AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
   if (resolved_ && ambient.lubrication_relative_to_flow && case_.lubrication.enabled) {
@@ -275,12 +270,12 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
     ambient.flow_velocity = flow_u_.data();
     ambient.flow_rotation = flow_w_.data();
   }
-  timers_.integration += since(t);
+  timers_.integration += lap(t);
   list_.wraps_between_builds = resolved_;  // the coupling wraps centres (NeighborList::row_image)
   set_pair_forces(p_, list_, model_, box_, ambient, history_dt, buffers_, pair_tally);  // p.f, p.t = pair terms
-  timers_.pairs += since(t);
+  timers_.pairs += lap(t);
   if (!box_.lees_edwards) add_wall_forces(p_, model_, box_, wall_velocity_, ambient, history_dt, wall_candidates_, wall_tally);
-  timers_.walls += since(t);
+  timers_.walls += lap(t);
   if (resolved_) {
     coupling_->add_to_particles(p_, *fluid_, case_.fluid.stokes_torque, false);  // drag, buoyancy (Eqs. 14, 18)
     const Vec3 g = case_.fluid.gravity;
@@ -299,7 +294,7 @@ void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, d
       p_.fy[i] += m * case_.fluid.gravity.y;
       p_.fz[i] += m * case_.fluid.gravity.z;
     }
-  timers_.coupling += since(t);
+  timers_.coupling += lap(t);
 }
 
 std::array<double, 2> Simulation::streaming_since_build(double time, double& strain_since_build) const {
@@ -333,7 +328,7 @@ bool Simulation::drift() {
   if (halo_) comm_->max(moved2);  // every rank rebuilds when any must
   time_ += dt_;
   ++steps_;
-  timers_.integration += since(t);
+  timers_.integration += lap(t);
   return needs_rebuild(moved2, strain_since_build, box_);
 }
 
@@ -341,10 +336,10 @@ void Simulation::after_drift(bool rebuild, PairTally* pair_tally, WallTally* wal
   auto t = Clock::now();
   if (rebuild) {
     rebuild_neighbors();
-    timers_.neighbors += since(t);
+    timers_.neighbors += lap(t);
   } else if (has_fluid_ && !resolved_ && steps_ % coupling_interval_ == 0) {
     flow_.update_drag_coefficients(p_, beta_);
-    timers_.coupling += since(t);
+    timers_.coupling += lap(t);
   }
   if (resolved_ && steps_ % coupling_interval_ == 0) {
     // Every coupling interval: void fraction, solid velocity and drag per cell to the fluid,
@@ -353,14 +348,14 @@ void Simulation::after_drift(bool rebuild, PairTally* pair_tally, WallTally* wal
     coupling_->to_fluid(p_, *fluid_);
     // Eq. (19): the fluid receives exactly what the particles got over the interval.
     max_exchange_residual_ = std::max(max_exchange_residual_, coupling_->exchange_residual());
-    timers_.coupling += since(t);
+    timers_.coupling += lap(t);
     fluid_->step(coupling_interval_ * dt_);
-    timers_.fluid += since(t);
+    timers_.fluid += lap(t);
   }
   evaluate_forces(pair_tally, wall_tally, dt_);
   t = Clock::now();
   half_kick(p_, dt_);
-  timers_.integration += since(t);
+  timers_.integration += lap(t);
 }
 
 void Simulation::step() { advance(nullptr, nullptr); }

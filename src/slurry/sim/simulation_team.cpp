@@ -29,17 +29,12 @@
 #include "slurry/core/team_barrier.hpp"
 #include "slurry/particles/integrator.hpp"
 #include "slurry/sim/simulation.hpp"
+#include "slurry/sim/step_clock.hpp"
 
 namespace slurry {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-inline double lap(Clock::time_point& t) {
-  const auto now = Clock::now();
-  const double s = std::chrono::duration<double>(now - t).count();
-  t = now;
-  return s;
-}
+using Clock = StepClock;
 }  // namespace
 
 // One thread (one asked for, or fewer particles than kParallelThreshold, where step() does not
