@@ -27,6 +27,30 @@ ParticleSet random_particles(std::size_t n, const Box& box, std::uint64_t seed) 
   return p;
 }
 
+// The sheared cell of the streaming tests below: 60 x 50 x 200 um (walls, or Lees-Edwards at the
+// shear rate), cut-off 10.5 um, skin 0.5 um; build() wraps the particles and lists them at time t.
+struct ShearedCell {
+  Box box;
+  NeighborBuilder builder;
+  NeighborList list;
+  std::vector<std::uint32_t> order;
+  const double cut = 10.5e-6, skin = 0.5e-6;
+  const std::vector<double> cut2{(cut + skin) * (cut + skin)};
+  ShearedCell(bool lees_edwards, double rate) {
+    box.set_size({60e-6, 50e-6, 200e-6});
+    box.lees_edwards = lees_edwards;
+    box.le_velocity = lees_edwards ? rate * box.L.z : 0.0;
+    builder.configure(box, cut, skin);
+    list.skin = skin;
+    list.cutoff = cut + skin;
+  }
+  void build(ParticleSet& p, double t) {
+    wrap_into_box(p, box);
+    builder.build(p, list, box, cut2, 1, order);
+    list.time0 = t;
+  }
+};
+
 std::set<std::pair<std::int64_t, std::int64_t>> listed(const ParticleSet& p, const NeighborList& l) {
   std::set<std::pair<std::int64_t, std::int64_t>> s;
   for (std::size_t i = 0; i < p.size(); ++i)
@@ -108,33 +132,21 @@ TEST(NeighborList, StreamingRebuildTestMissesNoPair) {
   for (bool le : {false, true}) {
     int builds[3] = {0, 0, 0};
     for (int streaming = 0; streaming < 3; ++streaming) {  // absolute, streaming, both must fail
-      Box box;
-      box.set_size({60e-6, 50e-6, 200e-6});
-      box.lees_edwards = le;
-      const double rate = 2000.0, dt = 1e-8, z_ref = le ? 0.5 * box.L.z : 0.0;
-      box.le_velocity = le ? rate * box.L.z : 0.0;
+      const double rate = 2000.0, dt = 1e-8;
+      ShearedCell cell(le, rate);
+      Box& box = cell.box;
+      const NeighborList& l = cell.list;
+      const double z_ref = le ? 0.5 * box.L.z : 0.0, cut = cell.cut, skin = cell.skin;
       ParticleSet p = random_particles(500, box, 11);
-      const double cut = 10.5e-6, skin = 0.5e-6;
       const double gap = cut + skin * 1.01;  // the probe pair (below), not listed at the start
       p.x[0] = p.x[1] = 0.5 * box.L.x;
       p.z[0] = p.z[1] = z_ref + 0.25 * box.L.z;
       p.y[0] = 0.5 * (box.L.y - gap);
       p.y[1] = 0.5 * (box.L.y + gap);
-      NeighborBuilder b;
-      b.configure(box, cut, skin);
-      NeighborList l;
-      l.skin = skin;
-      l.cutoff = cut + skin;
-      std::vector<std::uint32_t> order;
-      const std::vector<double> cut2{(cut + skin) * (cut + skin)};
       std::mt19937_64 rng(5);
       std::normal_distribution<double> g(0.0, 0.02);  // m/s
       double t = 0;
-      const auto rebuild = [&] {
-        wrap_into_box(p, box);
-        b.build(p, l, box, cut2, 1, order);
-        l.time0 = t;
-      };
+      const auto rebuild = [&] { cell.build(p, t); };
       rebuild();
       std::size_t missed = 0, checked = 0;
       std::vector<double> own(3 * p.size());  // the particles' own velocities
@@ -205,26 +217,17 @@ TEST(NeighborList, StreamingRebuildTestMissesNoPair) {
 // minority (the faces' layers). With wraps between builds (the resolved coupling), every row is
 // marked.
 TEST(NeighborList, ImageRowsStayExactBetweenRebuilds) {
-  Box box;
-  box.set_size({60e-6, 50e-6, 200e-6});
   const double rate = 2000.0, dt = 1e-8;
+  ShearedCell cell(false, rate);
+  const Box& box = cell.box;
+  NeighborList& l = cell.list;
   ParticleSet p = random_particles(500, box, 11);
-  const double cut = 10.5e-6, skin = 0.5e-6;
-  NeighborBuilder b;
-  b.configure(box, cut, skin);
-  NeighborList l;
-  l.skin = skin;
-  l.cutoff = cut + skin;
-  std::vector<std::uint32_t> order;
-  const std::vector<double> cut2{(cut + skin) * (cut + skin)};
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g(0.0, 0.02);  // m/s
   double t = 0;
   std::size_t marked = 0, rows = 0, builds = 0, checked = 0, wrong = 0;
   const auto rebuild = [&] {
-    wrap_into_box(p, box);
-    b.build(p, l, box, cut2, 1, order);
-    l.time0 = t;
+    cell.build(p, t);
     mark_image_rows(p, l, box);
     for (std::uint8_t m : l.row_image) marked += m;
     rows += l.row_image.size();
