@@ -183,3 +183,16 @@ TEST(RunSteps, InsideAParallelRegionFallsBackToStep) {
   EXPECT_EQ(a.x, b.x);
   EXPECT_EQ(a.v, b.v);
 }
+
+// The resolved fluid: the steps between couplings in the team (the drag rows per thread), each
+// coupling step finished outside the region (to_fluid, the fluid step, the sampling).
+TEST(RunSteps, ResolvedFluidBitIdenticalToStep) {
+  for (const bench::BenchSystem& s : bench::standard_systems(2500))
+    if (s.name == "cfd-dem") {
+      Case c = s.c;
+      c.fluid.gravity = {0.0, 0.0, -9.81};  // the weight loop too
+      check_run_steps(c, 120);
+      return;
+    }
+  FAIL() << "no cfd-dem bench system";
+}

@@ -58,6 +58,15 @@ void add_drag_rows(std::size_t m, const double* __restrict beta, const double* _
   }
 }
 
+// Eq. (25) on particle r: 8 pi eta a^3 (omega_e - omega_r), torque_coeff = 8 pi eta.
+inline void add_stokes_torque_on(ParticleSet& p, const std::vector<Vec3>& omega_fluid, double torque_coeff, std::size_t r) {
+  const double a = p.radius[r];
+  const Vec3 l = (torque_coeff * a * a * a) * (omega_fluid[r] - p.angular_velocity(r));
+  p.tx[r] += l.x;
+  p.ty[r] += l.y;
+  p.tz[r] += l.z;
+}
+
 }  // namespace
 
 FluidParticleCoupling::FluidParticleCoupling(const FluidGrid& grid, const FluidParams& fluid, CouplingParams params,
@@ -410,6 +419,27 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
   sampled_fluid_time_ = fluid.time();
 }
 
+bool FluidParticleCoupling::drag_rows_ready(const ParticleSet& p, const FluidSolver& fluid, bool stokes_torque) const {
+  const std::size_t n = p.owned();
+  const bool fluid_changed = fluid.steps() != sampled_fluid_step_ || fluid.time() != sampled_fluid_time_;
+  return ready_ && hot_ && sampled_ && !fluid_changed && (!stokes_torque || rotation_sampled_) && ids_.size() == n &&
+         beta_.size() == n && fluid_velocity_.size() == n && hot_acc_[0].size() == n &&
+         std::equal(ids_.begin(), ids_.end(), p.id.begin());
+}
+
+void FluidParticleCoupling::add_drag_rows_range(ParticleSet& p, bool stokes_torque, std::size_t lo, std::size_t hi) {
+  if (hi <= lo) return;
+  const std::size_t m = hi - lo;
+  add_drag_rows(m, beta_.data() + lo, hot_ue_[0].data() + lo, hot_ue_[1].data() + lo, hot_ue_[2].data() + lo,
+                p.vx.data() + lo, p.vy.data() + lo, p.vz.data() + lo, hot_fb_[0].data() + lo, hot_fb_[1].data() + lo,
+                hot_fb_[2].data() + lo, p.fx.data() + lo, p.fy.data() + lo, p.fz.data() + lo, hot_acc_[0].data() + lo,
+                hot_acc_[1].data() + lo, hot_acc_[2].data() + lo);
+  if (stokes_torque) {
+    const double torque_coeff = 8.0 * std::numbers::pi * eta_;  // as add_to_particles
+    for (std::size_t r = lo; r < hi; ++r) add_stokes_torque_on(p, omega_fluid_, torque_coeff, r);
+  }
+}
+
 Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque, bool totals) {
   const std::size_t n = p.owned();
   if (!ready_ || ids_.size() != n || beta_.size() != n)
@@ -443,13 +473,7 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
     }
     if (stokes_torque) {
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-      for (std::size_t r = 0; r < n; ++r) {
-        const double a = p.radius[r];
-        const Vec3 l = (torque_coeff * a * a * a) * (omega_fluid_[r] - p.angular_velocity(r));  // Eq. (25)
-        p.tx[r] += l.x;
-        p.ty[r] += l.y;
-        p.tz[r] += l.z;
-      }
+      for (std::size_t r = 0; r < n; ++r) add_stokes_torque_on(p, omega_fluid_, torque_coeff, r);
     }
     ++steps_accumulated_;
     return {};

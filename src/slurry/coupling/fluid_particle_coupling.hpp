@@ -91,6 +91,14 @@ class FluidParticleCoupling : public ParticleRider {
   // totals (returns zero; last_buoyancy() and last_torque() keep their last values).
   Vec3 add_to_particles(ParticleSet& p, const FluidSolver& fluid, bool stokes_torque, bool totals = true);
 
+  // add_to_particles(totals = false) split for a team of threads (Simulation::run_steps): when
+  // drag_rows_ready says that the call would only run its per-row loops (the same particles in
+  // the same order as the last call, the fluid sampled since its last step, the rows' copies in
+  // place), each thread adds the rows [lo, hi) and one thread counts the step. The same bits.
+  bool drag_rows_ready(const ParticleSet& p, const FluidSolver& fluid, bool stokes_torque) const;
+  void add_drag_rows_range(ParticleSet& p, bool stokes_torque, std::size_t lo, std::size_t hi);
+  void count_drag_step() { ++steps_accumulated_; }
+
   // |sum particle drag + fluid-side drag| of the last to_fluid (N); zero to round-off.
   double exchange_residual() const;
   const CouplingExchange& last_exchange() const { return exchange_; }

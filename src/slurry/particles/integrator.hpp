@@ -175,18 +175,24 @@ inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>
 
 // kick_drift for the particles [lo, hi) only, by one thread (Simulation::run_steps' team): raises
 // `moved2` (what kick_drift returns) and `absolute2` by this block's displacements. With
-// `pre_kick`, half_kick(p, dt) of these particles first, in the same pass (kick_drift_rows).
-// (No periodic fold: run_steps does not run the resolved coupling, the one that wraps centres.)
+// `pre_kick`, half_kick(p, dt) of these particles first, in the same pass (kick_drift_rows). The
+// periods Lx, Ly (> 0) fold the displacements as in kick_drift (the resolved coupling wraps).
 inline void kick_drift_range(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                             const std::vector<double>& z0, std::array<double, 2> streaming, bool pre_kick,
-                             std::size_t lo, std::size_t hi, double& moved2, double& absolute2) {
+                             const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
+                             bool pre_kick, std::size_t lo, std::size_t hi, double& moved2, double& absolute2) {
   using integrator_detail::kick_drift_rows;
-  const bool stream = streaming[0] != 0.0 || streaming[1] != 0.0;
+  const bool fold = Lx > 0 && Ly > 0, stream = streaming[0] != 0.0 || streaming[1] != 0.0;
   double m2 = 0, m2a = 0;
-  if (stream && pre_kick) kick_drift_rows<false, true, true>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
-  else if (stream) kick_drift_rows<false, true>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
-  else if (pre_kick) kick_drift_rows<false, false, true>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
-  else kick_drift_rows<false, false>(p, dt, x0, y0, z0, 0, 0, streaming, lo, hi, m2, m2a);
+  const auto run = [&]<bool kFold, bool kStream, bool kPre>() {
+    kick_drift_rows<kFold, kStream, kPre>(p, dt, x0, y0, z0, Lx, Ly, streaming, lo, hi, m2, m2a);
+  };
+  if (fold) {
+    if (stream) pre_kick ? run.template operator()<true, true, true>() : run.template operator()<true, true, false>();
+    else pre_kick ? run.template operator()<true, false, true>() : run.template operator()<true, false, false>();
+  } else {
+    if (stream) pre_kick ? run.template operator()<false, true, true>() : run.template operator()<false, true, false>();
+    else pre_kick ? run.template operator()<false, false, true>() : run.template operator()<false, false, false>();
+  }
   moved2 = std::max(moved2, stream ? m2 : m2a);
   absolute2 = std::max(absolute2, m2a);
 }

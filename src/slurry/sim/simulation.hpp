@@ -146,11 +146,11 @@ class Simulation {
   std::array<double, 2> streaming_since_build(double time, double& strain_since_build) const;
   bool needs_rebuild(const double moved2[2], double strain_since_build, const Box& box) const;
   // run_steps' team: up to k whole steps in one parallel region; returns those completed. Stops
-  // early (rebuild = true) after the drift of a step whose list must be rebuilt: after_drift
-  // finishes that step outside the region.
+  // early (stopped = true) after the drift of a step whose list must be rebuilt (rebuild = true)
+  // or that couples to the resolved fluid: after_drift finishes that step outside the region.
   bool team_steps_apply() const;
   int team_size() const;
-  long team_steps(long k, bool& rebuild);
+  long team_steps(long k, bool& stopped, bool& rebuild);
   bool team_refused_ = false;  // a region got fewer threads than asked: plain steps from then on
   void rebuild_neighbors();
   void sample_lubrication_flow();  // u_e and (1/2) curl u_e at each particle (frame "flow", resolved)

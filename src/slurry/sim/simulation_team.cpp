@@ -27,6 +27,8 @@
 
 #include "slurry/core/parallel.hpp"
 #include "slurry/core/team_barrier.hpp"
+#include "slurry/coupling/fluid_particle_coupling.hpp"
+#include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/particles/integrator.hpp"
 #include "slurry/sim/simulation.hpp"
 #include "slurry/sim/step_clock.hpp"
@@ -40,7 +42,16 @@ using Clock = StepClock;
 // One thread (one asked for, or fewer particles than kParallelThreshold, where step() does not
 // split either) runs the same loop with no barriers over all rows: it still saves a pass per
 // step (the closing half kick fused into the next drift).
-bool Simulation::team_steps_apply() const { return !team_refused_ && !halo_ && !resolved_ && !omp_in_parallel(); }
+// The resolved fluid: the steps between couplings, once add_to_particles has sampled the fluid
+// (FluidParticleCoupling::drag_rows_ready); each coupling step leaves the region after its drift
+// (to_fluid and the fluid step run outside). Not with lubrication.frame = "flow" there (it samples
+// the fluid at every particle every step).
+bool Simulation::team_steps_apply() const {
+  if (team_refused_ || halo_ || omp_in_parallel()) return false;
+  if (!resolved_) return true;
+  if (case_.lubrication.enabled && case_.lubrication.frame == "flow") return false;
+  return coupling_->drag_rows_ready(p_, *fluid_, case_.fluid.stokes_torque);
+}
 
 int Simulation::team_size() const { return p_.owned() >= kParallelThreshold ? omp_get_max_threads() : 1; }
 
@@ -52,28 +63,33 @@ void Simulation::run_steps(long k) {
       ++done;
       continue;
     }
-    bool rebuild = false;
-    done += team_steps(k - done, rebuild);
-    if (rebuild) {  // the region stopped after this step's drift
-      after_drift(true, nullptr, nullptr);
+    bool stopped = false, rebuild = false;
+    done += team_steps(k - done, stopped, rebuild);
+    if (stopped) {  // the region stopped after this step's drift: a rebuild or a coupling is due
+      after_drift(rebuild, nullptr, nullptr);
       ++done;
     }
   }
 }
 
-long Simulation::team_steps(long k, bool& rebuild) {
+long Simulation::team_steps(long k, bool& stopped, bool& rebuild) {
+  stopped = rebuild = false;
   if (k <= 0) return 0;
   const int team = team_size();
-  list_.wraps_between_builds = false;  // never the resolved coupling here (team_steps_apply)
+  list_.wraps_between_builds = resolved_;  // as evaluate_forces (NeighborList::row_image)
   prepare_team_pair_forces(p_, list_, model_, box_, buffers_, team);
   constexpr int kPad = 8;  // one cache line per thread's maxima
   std::vector<double> maxima(static_cast<std::size_t>(team) * kPad, 0.0);
   TeamBarrier barrier;
   const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
   const Vec3 g = case_.fluid.gravity;
-  const bool weight = !has_fluid_ && (g.x != 0 || g.y != 0 || g.z != 0);  // as evaluate_forces
+  // m g: without fluid, and with the resolved fluid (its buoyancy comes from the pressure), as
+  // evaluate_forces; the prescribed flow adds the net weight in add_forces_rows.
+  const bool weight = (!has_fluid_ || resolved_) && (g.x != 0 || g.y != 0 || g.z != 0);
+  const bool stokes_torque = case_.fluid.stokes_torque;
+  const double fold_x = resolved_ ? box_.L.x : 0.0, fold_y = resolved_ ? box_.L.y : 0.0;  // as drift()
   long done = 0;
-  bool stop = false, refused = false;
+  bool stop = false, stop_rebuild = false, refused = false;
   StepTimers lapped;
   double time_end = time_, le_offset_end = box_.le_offset;
   std::int64_t steps_end = steps_;
@@ -100,7 +116,8 @@ long Simulation::team_steps(long k, bool& rebuild) {
         double* mine = &maxima[static_cast<std::size_t>(t) * kPad];
         mine[0] = mine[1] = 0.0;
         // From the second step on, the previous step's closing half kick is done in this pass.
-        kick_drift_range(p_, dt_, list_.x0, list_.y0, list_.z0, streaming, s > 0, lo, hi, mine[0], mine[1]);
+        kick_drift_range(p_, dt_, list_.x0, list_.y0, list_.z0, fold_x, fold_y, streaming, s > 0, lo, hi, mine[0],
+                         mine[1]);
         barrier.arrive_and_wait(team);  // 1: every block's displacements
         double moved2[2] = {0, 0};
         for (int u = 0; u < team; ++u) {
@@ -110,13 +127,18 @@ long Simulation::team_steps(long k, bool& rebuild) {
         time += dt_;
         ++steps;
         if (master) lapped.integration += lap(clock);
-        if (needs_rebuild(moved2, strain_since_build, box)) {
-          if (master) stop = true;
+        const bool need_rebuild = needs_rebuild(moved2, strain_since_build, box);
+        const bool coupling_step = resolved_ && steps % coupling_interval_ == 0;
+        if (need_rebuild || coupling_step) {
+          if (master) {
+            stop = true;
+            stop_rebuild = need_rebuild;
+          }
           stop_here = true;
           break;  // every thread: the decision is the same
         }
         // --- the rest of the step (as after_drift without rebuild, evaluate_forces, half_kick) ---
-        if (has_fluid_ && steps % coupling_interval_ == 0) {
+        if (has_fluid_ && !resolved_ && steps % coupling_interval_ == 0) {
           flow_.update_drag_coefficients_rows(p_, beta_, lo, hi);
           if (master) lapped.coupling += lap(clock);
         }
@@ -126,9 +148,13 @@ long Simulation::team_steps(long k, bool& rebuild) {
           add_wall_forces_rows(p_, model_, box, wall_velocity_, dt_, wall_candidates_, lo, hi);
           if (master) lapped.walls += lap(clock);
         }
-        if (has_fluid_) {
+        if (resolved_) {
+          coupling_->add_drag_rows_range(p_, stokes_torque, lo, hi);  // drag, buoyancy (Eqs. 14, 18)
+          if (master) coupling_->count_drag_step();
+        } else if (has_fluid_) {
           flow_.add_forces_rows(p_, beta_, lo, hi);
-        } else if (weight) {
+        }
+        if (weight) {
           for (std::size_t i = lo; i < hi; ++i) {
             const double m = 1.0 / p_.inv_mass[i];
             p_.fx[i] += m * g.x;
@@ -164,7 +190,8 @@ long Simulation::team_steps(long k, bool& rebuild) {
   timers_.pairs += lapped.pairs;
   timers_.walls += lapped.walls;
   timers_.coupling += lapped.coupling;
-  rebuild = stop;
+  stopped = stop;
+  rebuild = stop_rebuild;
   return done;
 }
 
