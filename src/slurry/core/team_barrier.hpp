@@ -5,7 +5,7 @@
 // call every time, even with OMP_WAIT_POLICY=active, and on this machine (a VM with page-table
 // isolation) a system call costs about a microsecond: measured 1.3-1.4 us per `omp barrier` and
 // 2.7 us per fork/join of an empty 2-thread region, against 0.04-0.07 us for this barrier
-// (docs/performance.md, "One parallel region per step"). The granular bench step takes 40 us on
+// (docs/performance.md, "Issue 7, fifth pass"). The granular bench step takes 40 us on
 // two threads, so a handful of them was a quarter of it.
 //
 // How: the last thread to arrive resets the count and advances the generation; the others spin

@@ -16,8 +16,9 @@
 // The result is the trajectory of step() with a team of the same size, to the bit: the same
 // blocks, the same sums in the same order per particle (tests/unit/test_threads.cpp).
 //
-// A step that needs a new neighbour list leaves the region after its drift; after_drift()
-// rebuilds and finishes it with the per-pass regions, and the next region starts.
+// A step that needs a new neighbour list, or couples to the resolved fluid, leaves the region
+// after its drift; after_drift() rebuilds (or runs to_fluid and the fluid step) and finishes it
+// with the per-pass regions, and the next region starts.
 #include <omp.h>
 
 #include <algorithm>
