@@ -92,12 +92,19 @@ struct Outcome {
 };
 
 // Runs the case; the positions end up on rank 0 of `comm`.
-Outcome run(const Case& c, const Packing& pk, const Comm& comm, std::size_t* migrated) {
+// batched: the steps before the sampled one through Simulation::run_steps (one parallel region,
+// the ghost update and the rebuild reduction by the master thread), else step() by step().
+Outcome run(const Case& c, const Packing& pk, const Comm& comm, std::size_t* migrated, bool batched = false) {
   Simulation sim(c, pk, comm);
   StressSample s;
-  for (int k = 1; k <= kSteps; ++k) {
-    if (k == kSteps) s = sim.step_sampled();
-    else sim.step();
+  if (batched) {
+    sim.run_steps(kSteps - 1);
+    s = sim.step_sampled();
+  } else {
+    for (int k = 1; k <= kSteps; ++k) {
+      if (k == kSteps) s = sim.step_sampled();
+      else sim.step();
+    }
   }
   const ParticleSet& p = sim.particles();
   std::vector<double> mine;
@@ -263,7 +270,19 @@ int main(int argc, char** argv) {
     const Packing pk = Simulation::make_packing(c);
     std::size_t migrated = 0;
     const Outcome d = run(c, pk, world, &migrated);
+    // run_steps on the same ranks: the same trajectory to the bit.
+    const Outcome db = run(c, pk, world, nullptr, true);
     if (world.root()) {
+      bool batched_same = db.position.size() == d.position.size() && db.shear_stress == d.shear_stress &&
+                          db.fluid_velocity == d.fluid_velocity;
+      for (const auto& [id, x] : d.position) {
+        const auto it = db.position.find(id);
+        batched_same = batched_same && it != db.position.end() && it->second.x == x.x && it->second.y == x.y &&
+                       it->second.z == x.z;
+      }
+      std::printf("run_steps on %d ranks: %s step()'s trajectory\n", world.size(),
+                  batched_same ? "bit-identical to" : "DIFFERS from");
+      if (!batched_same) failed = 1;
       const Outcome r = run(c, pk, Comm::self(), nullptr);
       const Vec3 L = c.domain.size;
       const double floor = c.particles.radii[0];

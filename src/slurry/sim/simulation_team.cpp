@@ -30,6 +30,7 @@
 #include "slurry/core/team_barrier.hpp"
 #include "slurry/coupling/fluid_particle_coupling.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
+#include "slurry/neighbors/particle_halo.hpp"
 #include "slurry/particles/integrator.hpp"
 #include "slurry/sim/simulation.hpp"
 #include "slurry/sim/step_clock.hpp"
@@ -48,7 +49,7 @@ using Clock = StepClock;
 // (to_fluid and the fluid step run outside). Not with lubrication.frame = "flow" there (it samples
 // the fluid at every particle every step).
 bool Simulation::team_steps_apply() const {
-  if (team_refused_ || halo_ || omp_in_parallel()) return false;
+  if (team_refused_ || omp_in_parallel()) return false;
   if (!resolved_) return true;
   if (case_.lubrication.enabled && case_.lubrication.frame == "flow") return false;
   return coupling_->drag_rows_ready(p_, *fluid_, case_.fluid.stokes_torque);
@@ -80,6 +81,7 @@ long Simulation::team_steps(long k, bool& stopped, bool& rebuild) {
   list_.wraps_between_builds = resolved_;  // as evaluate_forces (NeighborList::row_image)
   prepare_team_pair_forces(p_, list_, model_, box_, buffers_, team);
   constexpr int kPad = 8;  // one cache line per thread's maxima
+  double global_moved2[2] = {0, 0};  // several ranks: the maxima over all ranks (the master's)
   std::vector<double> maxima(static_cast<std::size_t>(team) * kPad, 0.0);
   TeamBarrier barrier;
   const AmbientShear ambient{has_fluid_ ? shear_rate_ : 0.0, case_.lubrication.frame == "flow"};
@@ -102,8 +104,12 @@ long Simulation::team_steps(long k, bool& stopped, bool& rebuild) {
     if (omp_get_num_threads() != team) {  // the same answer in every thread: all skip
       if (master) refused = true;
     } else {
-      const std::size_t lo = team == 1 ? 0 : buffers_.row_begin[t];
-      const std::size_t hi = team == 1 ? p_.owned() : buffers_.row_begin[t + 1];
+      // This thread's block of the pair pass's rows; of them, the owned particles are the ones it
+      // kicks, drifts and gives their walls and drag (ghosts, appended after the owned ones on
+      // several ranks, follow their owners).
+      const std::size_t owned = p_.owned();
+      const std::size_t lo = team == 1 ? 0 : std::min(owned, buffers_.row_begin[t]);
+      const std::size_t hi = team == 1 ? owned : std::min(owned, buffers_.row_begin[t + 1]);
       Box box = box_;  // per thread: its Lees-Edwards offset advances with its own copy of the time
       double time = time_;
       std::int64_t steps = steps_;
@@ -128,8 +134,24 @@ long Simulation::team_steps(long k, bool& stopped, bool& rebuild) {
         time += dt_;
         ++steps;
         if (master) lapped.integration += lap(clock);
-        const bool need_rebuild = needs_rebuild(moved2, strain_since_build, box);
         const bool coupling_step = resolved_ && steps % coupling_interval_ == 0;
+        if (halo_) {
+          // Several ranks (MPI_THREAD_FUNNELED: the master thread calls MPI): every rank rebuilds
+          // when any must (as drift), and, if the step goes on here, the ghosts take their
+          // owners' new positions and velocities (as evaluate_forces) before any thread reads a
+          // partner. (A step that stops has its ghosts updated outside, by after_drift.)
+          if (master) {
+            comm_->max(moved2);
+            global_moved2[0] = moved2[0];
+            global_moved2[1] = moved2[1];
+            if (!needs_rebuild(moved2, strain_since_build, box) && !coupling_step) halo_->update_ghosts(p_);
+            lapped.neighbors += lap(clock);
+          }
+          barrier.arrive_and_wait(team);
+          moved2[0] = global_moved2[0];
+          moved2[1] = global_moved2[1];
+        }
+        const bool need_rebuild = needs_rebuild(moved2, strain_since_build, box);
         if (need_rebuild || coupling_step) {
           if (master) {
             stop = true;
@@ -188,6 +210,7 @@ long Simulation::team_steps(long k, bool& stopped, bool& rebuild) {
   steps_ = steps_end;
   box_.le_offset = le_offset_end;
   timers_.integration += lapped.integration;
+  timers_.neighbors += lapped.neighbors;
   timers_.pairs += lapped.pairs;
   timers_.walls += lapped.walls;
   timers_.coupling += lapped.coupling;
