@@ -80,9 +80,9 @@ class Simulation {
 
   void step();                  // one DEM step
   // k DEM steps, as k calls of step() (the same trajectory to the bit), in one parallel region
-  // where it can (one rank; with the resolved fluid, the steps between couplings): a parallel
-  // region per pass cost more than the work of a small system's step (docs/performance.md,
-  // "Issue 7, fifth pass").
+  // (with the resolved fluid, the steps between couplings; on several ranks the master thread
+  // does the MPI): a parallel region per pass cost more than the work of a small system's step
+  // (docs/performance.md, "Issue 7, fifth pass").
   void run_steps(long k);
   // Sampling window: the stress of a sample is the mean over `sample_window()` consecutive DEM
   // steps, not one step, so that it does not alias with motions periodic in the step: the fluid

@@ -6,7 +6,9 @@
 // half kick) and the pair pass's barriers that was a quarter of the step. Here the team stays
 // up for many steps and meets at two spinning barriers per step:
 //   1. after the kick-drift: every thread's largest displacement is known, and every thread
-//      takes the same rebuild decision from them (a maximum, exact in any order);
+//      takes the same rebuild decision from them (a maximum, exact in any order); on several
+//      ranks the master thread first reduces it over the ranks and updates the ghosts, behind
+//      one more barrier (MPI_THREAD_FUNNELED);
 //   2. inside the pair pass (set_pair_forces_in_team): every thread's shares of partners in
 //      other threads' blocks are written.
 // Each thread owns the pair pass's block of rows (ForceBuffers::row_begin) for the whole step:
@@ -14,7 +16,8 @@
 // them, drifts them in the next step. No other thread writes them, and the partner positions and
 // velocities that other threads read change only after barrier 2 of the step that read them.
 // The result is the trajectory of step() with a team of the same size, to the bit: the same
-// blocks, the same sums in the same order per particle (tests/unit/test_threads.cpp).
+// blocks, the same sums in the same order per particle (tests/unit/test_threads.cpp; on several
+// ranks tests/mpi/mpi_consistency.cpp).
 //
 // A step that needs a new neighbour list, or couples to the resolved fluid, leaves the region
 // after its drift; after_drift() rebuilds (or runs to_fluid and the fluid step) and finishes it
