@@ -58,7 +58,9 @@ bool Simulation::team_steps_apply() const {
   return coupling_->drag_rows_ready(p_, *fluid_, case_.fluid.stokes_torque);
 }
 
-int Simulation::team_size() const { return p_.owned() >= kParallelThreshold ? omp_get_max_threads() : 1; }
+// The pair pass's team in step() (its region's `if` counts the rows, ghosts included): the same
+// split, so the same sums.
+int Simulation::team_size() const { return p_.size() >= kParallelThreshold ? omp_get_max_threads() : 1; }
 
 void Simulation::run_steps(long k) {
   long done = 0;
