@@ -255,6 +255,9 @@ namespace {
 using Clock = StepClock;
 }  // namespace
 
+// The force stages of a step. run_steps' team loop (sim/simulation_team.cpp) does the same
+// stages per block of rows: a force added here must be added there too (the RunSteps tests
+// compare the two to the bit for every kind of case).
 void Simulation::evaluate_forces(PairTally* pair_tally, WallTally* wall_tally, double history_dt) {
   const std::size_t n = p_.owned();
   auto t = Clock::now();
