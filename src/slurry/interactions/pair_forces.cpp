@@ -537,16 +537,6 @@ void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel
   }
 }
 
-template <bool kLeesEdwards>
-void packed_pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
-                      const AmbientShear& flow, double dt, ForceBuffers& buf) {
-  const std::size_t n = p.size();
-  refresh_reach2(p, list, model, buf, box);
-  const int planned = plan_team_rows(list, buf, n);
-#pragma omp parallel if (n >= kParallelThreshold)
-  packed_pass_rows<kLeesEdwards>(p, list, model, box, flow, dt, buf, begin_team_rows(p, list, buf, n, planned));
-}
-
 // kLeesEdwards: the box has Lees-Edwards images (set_pair_forces picks at run time), so that
 // the minimum image of a pair without them has no per-pair test of the box kind.
 template <bool kTally, bool kLeesEdwards>
@@ -791,19 +781,34 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   pair_pass_rows<kTally, kLeesEdwards>(p, list, model, box, flow, dt, buf, tally, begin_team_rows(p, list, buf, n, planned));
 }
 
+// The pass of a step without tallies, over this thread's rows: the packed pass where it pays,
+// the one loop otherwise; the box kind chosen at compile time.
+void untallied_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
+                         const AmbientShear& flow, double dt, ForceBuffers& buf, const TeamRows& rows) {
+  const bool packed = packed_pays(model);
+  if (box.lees_edwards) {
+    if (packed) packed_pass_rows<true>(p, list, model, box, flow, dt, buf, rows);
+    else pair_pass_rows<false, true>(p, list, model, box, flow, dt, buf, nullptr, rows);
+  } else {
+    if (packed) packed_pass_rows<false>(p, list, model, box, flow, dt, buf, rows);
+    else pair_pass_rows<false, false>(p, list, model, box, flow, dt, buf, nullptr, rows);
+  }
+}
+
 }  // namespace
 
 void set_pair_forces(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                      const AmbientShear& flow, double dt, ForceBuffers& buffers, PairTally* tally) {
-  if (box.lees_edwards) {
-    if (tally) pair_pass<true, true>(p, list, model, box, flow, dt, buffers, tally);
-    else if (packed_pays(model)) packed_pair_pass<true>(p, list, model, box, flow, dt, buffers);
-    else pair_pass<false, true>(p, list, model, box, flow, dt, buffers, nullptr);
-  } else {
-    if (tally) pair_pass<true, false>(p, list, model, box, flow, dt, buffers, tally);
-    else if (packed_pays(model)) packed_pair_pass<false>(p, list, model, box, flow, dt, buffers);
-    else pair_pass<false, false>(p, list, model, box, flow, dt, buffers, nullptr);
+  if (tally) {
+    if (box.lees_edwards) pair_pass<true, true>(p, list, model, box, flow, dt, buffers, tally);
+    else pair_pass<true, false>(p, list, model, box, flow, dt, buffers, tally);
+    return;
   }
+  const std::size_t n = p.size();
+  refresh_reach2(p, list, model, buffers, box);
+  const int planned = plan_team_rows(list, buffers, n);
+#pragma omp parallel if (n >= kParallelThreshold)
+  untallied_pass_rows(p, list, model, box, flow, dt, buffers, begin_team_rows(p, list, buffers, n, planned));
 }
 
 void prepare_team_pair_forces(const ParticleSet& p, NeighborList& list, const InteractionModel& model,
@@ -814,16 +819,7 @@ void prepare_team_pair_forces(const ParticleSet& p, NeighborList& list, const In
 
 void set_pair_forces_in_team(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                              const AmbientShear& flow, double dt, ForceBuffers& buffers) {
-  const std::size_t n = p.size();
-  const TeamRows rows = begin_team_rows(p, list, buffers, n, buffers.team);
-  // The same choice of pass as set_pair_forces without a tally.
-  if (box.lees_edwards) {
-    if (packed_pays(model)) packed_pass_rows<true>(p, list, model, box, flow, dt, buffers, rows);
-    else pair_pass_rows<false, true>(p, list, model, box, flow, dt, buffers, nullptr, rows);
-  } else {
-    if (packed_pays(model)) packed_pass_rows<false>(p, list, model, box, flow, dt, buffers, rows);
-    else pair_pass_rows<false, false>(p, list, model, box, flow, dt, buffers, nullptr, rows);
-  }
+  untallied_pass_rows(p, list, model, box, flow, dt, buffers, begin_team_rows(p, list, buffers, p.size(), buffers.team));
 }
 
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,

@@ -157,20 +157,6 @@ inline void kick_drift_rows(ParticleSet& p, double dt, const std::vector<double>
   max2a_io = max2a;
 }
 
-template <bool kFold, bool kStreaming>
-inline void kick_drift_loop(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                            const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
-                            double& max2_out, double& max2a_out) {
-  const std::size_t n = p.owned();  // ghosts follow their owners
-  double max2 = 0, max2a = 0;
-#pragma omp parallel if (n >= kParallelThreshold) reduction(max : max2, max2a)
-  {
-    const auto b = static_block(n, omp_get_thread_num(), omp_get_num_threads());
-    kick_drift_rows<kFold, kStreaming>(p, dt, x0, y0, z0, Lx, Ly, streaming, b[0], b[1], max2, max2a);
-  }
-  max2_out = kStreaming ? max2 : max2a;
-  max2a_out = max2a;
-}
 }  // namespace integrator_detail
 
 // kick_drift for the particles [lo, hi) only, by one thread (Simulation::run_steps' team): raises
@@ -200,15 +186,15 @@ inline void kick_drift_range(ParticleSet& p, double dt, const std::vector<double
 inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
                          const std::vector<double>& z0, double Lx = 0, double Ly = 0,
                          std::array<double, 2> streaming = {0.0, 0.0}, double* absolute2 = nullptr) {
-  using integrator_detail::kick_drift_loop;
-  const bool fold = Lx > 0 && Ly > 0, stream = streaming[0] != 0.0 || streaming[1] != 0.0;
-  double m2 = 0, m2a = 0;
-  if (fold && stream) kick_drift_loop<true, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
-  else if (fold) kick_drift_loop<true, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
-  else if (stream) kick_drift_loop<false, true>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
-  else kick_drift_loop<false, false>(p, dt, x0, y0, z0, Lx, Ly, streaming, m2, m2a);
-  if (absolute2) *absolute2 = m2a;
-  return m2;
+  const std::size_t n = p.owned();  // ghosts follow their owners
+  double moved = 0, absolute = 0;   // maxima: exact in any order
+#pragma omp parallel if (n >= kParallelThreshold) reduction(max : moved, absolute)
+  {
+    const auto b = static_block(n, omp_get_thread_num(), omp_get_num_threads());
+    kick_drift_range(p, dt, x0, y0, z0, Lx, Ly, streaming, false, b[0], b[1], moved, absolute);
+  }
+  if (absolute2) *absolute2 = absolute;
+  return moved;
 }
 
 // Back into the primary box (Lees-Edwards crossings also change v_x by -+ gamma-dot Lz).
