@@ -1,13 +1,17 @@
-// The packed pair pass (interactions/pair_forces.cpp: two pairs per SSE2 register, for the steps
-// without stress tallies) against the one-loop pass (which the sampled steps use): the same
+// The packed pair pass (interactions/pair_forces.cpp: two pairs per SSE2 register or four per AVX2
+// one, for the steps without stress tallies) against the one-loop pass (which the sampled steps use): the same
 // operations lane by lane, so the same forces, torques, histories and trajectories to the bit.
 // Two runs from one packing: one with plain steps (packed), one sampling every step (one loop).
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "slurry/app/bench_systems.hpp"
+#include "slurry/core/error.hpp"
+#include "slurry/interactions/pair_forces.hpp"
 #include "slurry/sim/simulation.hpp"
 
 using namespace slurry;
@@ -39,8 +43,9 @@ State run(const Case& c, const Packing& pk, int steps, bool sample_every_step) {
   return out;
 }
 
+// Every packed width this CPU has (2: SSE2; 4: AVX2) against the one loop.
 void check_packed_equals_one_loop(const Case& c, int threads) {
-  const int before = omp_get_max_threads();
+  const int before = omp_get_max_threads(), lanes_before = packed_pair_lanes();
   omp_set_num_threads(threads);
   Packing pk = Simulation::make_packing(c);
   // 1% closer together, as in test_threads.cpp, so that pairs touch from the first steps (a fresh
@@ -48,29 +53,39 @@ void check_packed_equals_one_loop(const Case& c, int threads) {
   // repulsion plateau and tail, lubrication at and above the inner cut-off) is taken.
   for (Vec3& x : pk.position) x = {0.99 * x.x, 0.99 * x.y, 0.5 * c.domain.size.z + 0.99 * (x.z - 0.5 * c.domain.size.z)};
   constexpr int kSteps = 30;
-  const State packed = run(c, pk, kSteps, false), one_loop = run(c, pk, kSteps, true);
-  omp_set_num_threads(before);
-  ASSERT_GT(packed.contacts, 0.05);
+  const State one_loop = run(c, pk, kSteps, true);
+  for (int lanes : {2, 4}) {
+    if (!packed_pair_lanes_available(lanes)) {
+      std::printf("[ note     ] %d lanes: not on this CPU\n", lanes);
+      continue;
+    }
+    SCOPED_TRACE(std::to_string(lanes) + " lanes");
+    set_packed_pair_lanes(lanes);
+    const State packed = run(c, pk, kSteps, false);
+    ASSERT_GT(packed.contacts, 0.05);
 #if defined(__FMA__)
-  // -march=native with FMA: the compiler may contract the scalar and the packed expressions into
-  // fused multiply-adds differently, so the two agree to round-off only.
-  const auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
-    ASSERT_EQ(a.size(), b.size());
-    double m = 0, d = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i])), d = std::max(d, std::abs(a[i] - b[i]));
-    EXPECT_LE(d, 1e-9 * m);
-  };
-  near(packed.x, one_loop.x);
-  near(packed.f, one_loop.f);
-  near(packed.t, one_loop.t);
+    // -march=native with FMA: the compiler may contract the scalar and the packed expressions into
+    // fused multiply-adds differently, so the two agree to round-off only.
+    const auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
+      ASSERT_EQ(a.size(), b.size());
+      double m = 0, d = 0;
+      for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i])), d = std::max(d, std::abs(a[i] - b[i]));
+      EXPECT_LE(d, 1e-9 * m);
+    };
+    near(packed.x, one_loop.x);
+    near(packed.f, one_loop.f);
+    near(packed.t, one_loop.t);
 #else
-  EXPECT_EQ(packed.x, one_loop.x);
-  EXPECT_EQ(packed.v, one_loop.v);
-  EXPECT_EQ(packed.w, one_loop.w);
-  EXPECT_EQ(packed.f, one_loop.f);
-  EXPECT_EQ(packed.t, one_loop.t);
-  EXPECT_EQ(packed.contacts, one_loop.contacts);
+    EXPECT_EQ(packed.x, one_loop.x);
+    EXPECT_EQ(packed.v, one_loop.v);
+    EXPECT_EQ(packed.w, one_loop.w);
+    EXPECT_EQ(packed.f, one_loop.f);
+    EXPECT_EQ(packed.t, one_loop.t);
+    EXPECT_EQ(packed.contacts, one_loop.contacts);
 #endif
+  }
+  set_packed_pair_lanes(lanes_before);
+  omp_set_num_threads(before);
 }
 
 }  // namespace
@@ -95,4 +110,24 @@ TEST(PackedPairPass, LeesEdwardsFlowFrameBitIdenticalToOneLoop) {
 // A team of two: the pairs of the other thread's block go through the foreign buffer.
 TEST(PackedPairPass, TwoThreadsBitIdenticalToOneLoop) {
   check_packed_equals_one_loop(bench::suspension_case(0.05, 2500), 2);
+}
+
+// Bad values of the width switch are refused with the allowed ones named.
+TEST(PackedPairPass, LaneWidthSwitchRefusesOtherWidths) {
+  EXPECT_THROW(set_packed_pair_lanes(3), InputError);
+  EXPECT_THROW(set_packed_pair_lanes(8), InputError);
+  if (!packed_pair_lanes_available(4)) {
+    EXPECT_THROW(set_packed_pair_lanes(4), InputError);
+  }
+}
+
+// The resolved fluid with lubrication.frame = "flow": the fluid's velocity and rotation at each
+// centre (AmbientShear::flow_velocity / flow_rotation) gathered into the lanes.
+TEST(PackedPairPass, ResolvedFluidFlowFrameBitIdenticalToOneLoop) {
+  Case c = bench::suspension_case(0.005, 1200);
+  c.fluid.model = "resolved";
+  c.domain.cells = {2, 2, 3};
+  c.lubrication.frame = "flow";
+  validate_case(c);
+  check_packed_equals_one_loop(c, 1);
 }

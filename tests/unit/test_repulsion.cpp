@@ -7,6 +7,7 @@
 #include <random>
 
 #include "slurry/core/fast_math.hpp"
+#include "slurry/core/simd2.hpp"
 #include "slurry/interactions/repulsion.hpp"
 #include "support/two_body.hpp"
 

@@ -18,7 +18,6 @@
 #include <cmath>
 #include <cstdint>
 
-#include "slurry/core/simd2.hpp"
 
 namespace slurry::fast_math {
 
@@ -48,6 +47,21 @@ inline constexpr double kShift = 0x1.8p52;                       // rounds to an
 inline constexpr double kLn2HiN = 0x1.62e42fefa0000p-1 / kExpN;
 inline constexpr double kLn2LoN = 0x1.cf79abc9e3b3ap-40 / kExpN;
 
+// The integer vectors beside kW doubles (a vector_size that depends on a template parameter is
+// not one GCC accepts in a typedef).
+template <int kW>
+struct LaneInts;
+template <>
+struct LaneInts<2> {
+  typedef std::uint64_t U __attribute__((vector_size(16)));
+  typedef std::int64_t I __attribute__((vector_size(16)));
+};
+template <>
+struct LaneInts<4> {
+  typedef std::uint64_t U __attribute__((vector_size(32)));
+  typedef std::int64_t I __attribute__((vector_size(32)));
+};
+
 }  // namespace detail
 
 // e^x. Arguments beyond |x| = 700 (overflow, underflow, subnormal results), NaN and infinities
@@ -67,26 +81,43 @@ inline double exp(double x) {
   return scale + scale * p;
 }
 
-// exp() of two lanes at once for the packed pair kernel: the same operations in the same order,
-// lane by lane, so each lane is bit-identical to exp() (tests/unit/test_repulsion.cpp). If a
-// lane is outside the fast path, both go through exp().
-inline simd2::v2d exp_lanes(simd2::v2d x) {
+// exp() of the lanes of a GCC vector of doubles (two for SSE2, four for the AVX2 kernel) for the
+// packed pair kernel: the same operations in the same order, lane by lane, so each lane is bit-
+// identical to exp() (tests/unit/test_repulsion.cpp). If a lane is outside the fast path, every
+// lane goes through exp(). Always inlined, so that it is compiled for its caller's instruction set
+// (interactions/packed_block.inc under the AVX2 target).
+//
+// (-Wpsabi: a four-lane V is passed in a YMM register only where AVX is on, which changes the ABI
+// of an out-of-line copy; there is none, the function is always inlined.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+template <class V>
+[[gnu::always_inline]] inline V exp_lanes(V x) {
   using namespace detail;
-  using simd2::v2d;
-  using simd2::v2u;
-  const v2d lim{700.0, 700.0};
-  const v2d ax = (v2d)((v2u)x & 0x7fffffffffffffffull);  // |x|: the sign bit cleared
-  if (simd2::lanes(ax <= lim) != 3) return v2d{exp(x[0]), exp(x[1])};  // NaN compares false
-  const v2d kd_shifted = x * kInvLn2N + kShift;
-  const v2u ki = (v2u)kd_shifted;
-  const v2d kd = kd_shifted - kShift;
-  const v2d r = (x - kd * kLn2HiN) - kd * kLn2LoN;
-  const v2d r2 = r * r;
-  const v2d p = r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
-  const v2u sbits = v2u{kExpTable.scale_bits[ki[0] % kExpN], kExpTable.scale_bits[ki[1] % kExpN]} +
-                    (ki << (52 - kExpBits));
-  const v2d scale = (v2d)sbits;
+  constexpr int kW = sizeof(V) / sizeof(double);
+  using U = typename LaneInts<kW>::U;
+  using I = typename LaneInts<kW>::I;
+  const V ax = (V)((U)x & 0x7fffffffffffffffull);  // |x|: the sign bit cleared
+  const I fast = ax <= 700.0;                       // NaN compares false
+  std::int64_t all = -1;
+  for (int l = 0; l < kW; ++l) all &= fast[l];
+  if (!all) {
+    V e;
+    for (int l = 0; l < kW; ++l) e[l] = exp(x[l]);
+    return e;
+  }
+  const V kd_shifted = x * kInvLn2N + kShift;
+  const U ki = (U)kd_shifted;
+  const V kd = kd_shifted - kShift;
+  const V r = (x - kd * kLn2HiN) - kd * kLn2LoN;
+  const V r2 = r * r;
+  const V p = r + r2 * ((0.5 + r * (1.0 / 6.0)) + r2 * ((1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0)));
+  U sbits;
+  for (int l = 0; l < kW; ++l) sbits[l] = kExpTable.scale_bits[ki[l] % kExpN];
+  sbits += ki << (52 - kExpBits);
+  const V scale = (V)sbits;
   return scale + scale * p;
 }
+#pragma GCC diagnostic pop
 
 }  // namespace slurry::fast_math

@@ -5,9 +5,24 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <string>
+
+// The four-lane kernel needs GCC's target pragma and x86-64 (core/simd2.hpp covers the rest).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SLURRY_PACKED_AVX2 1
+#include <immintrin.h>
+// GCC notes that a default-target copy of a function taking a four-lane vector would pass it
+// differently from an AVX one: the kernel's helpers are inlined into the AVX2 kernel, no copy is
+// called across that boundary.
+#pragma GCC diagnostic ignored "-Wpsabi"
+#else
+#define SLURRY_PACKED_AVX2 0
+#endif
 
 #include "slurry/core/simd2.hpp"
+#include "slurry/core/error.hpp"
 #include "slurry/interactions/contact.hpp"
 #include "slurry/interactions/lubrication.hpp"
 #include "slurry/interactions/repulsion.hpp"
@@ -70,35 +85,55 @@ using simd2::v2i;
 // instructions per listed pair for nothing (granular, 4,000 particles). 3 x 8 B x 32,768 = 768 KiB.
 inline bool prefetch_pays(std::size_t rows) { return rows > 32768; }
 
-// The constants of an ordered species pair as the packed stages read them, 2 r + s indexing a
-// table of four. A pair without repulsion or lubrication gets the cut-off -inf, so that the cut-
-// off test (h < cut) is also the switch.
-struct LaneConstants {
-  double contact_gap;
-  double rep_cut, rep_delta, rep_inv_debye, rep_F0;
-  double lub_cut, inner, xi_per_gap, normal_inv_h, normal_log, tangential;
-  double coupling_rr, coupling_rs, rotation_rr, rotation_rs, rotation_ss;
+// The constants of the ordered species pairs as the packed stages read them: one array per
+// constant, indexed by the pair's kind 2 r + s, so that a register of kW lanes' constants is one
+// gather (SSE2) or one permutation of the array (AVX2). A pair without repulsion or lubrication
+// gets the cut-off -inf, so that the cut-off test (h < cut) is also the switch.
+struct KindTable {
+  alignas(32) double contact_gap[4];
+  alignas(32) double rep_cut[4], rep_delta[4], rep_inv_debye[4], rep_F0[4];
+  alignas(32) double lub_cut[4], inner[4], xi_per_gap[4], normal_inv_h[4], normal_log[4], tangential[4];
+  alignas(32) double coupling_rr[4], coupling_rs[4], rotation_rr[4], rotation_rs[4], rotation_ss[4];
 };
 
-inline LaneConstants lane_constants(const PairConstants& c) {
+inline KindTable kind_table(const InteractionModel& model) {
   constexpr double kNever = -std::numeric_limits<double>::infinity();
-  const LubricationPairConstants& l = c.lub_pair;
-  return {c.contact_gap,
-          c.repulsion ? c.rep.h_cut : kNever, c.rep.delta, c.rep.inv_debye_length, c.rep.F0,
-          c.lubrication ? l.outer_cutoff : kNever, l.inner_cutoff, l.xi_per_gap, l.normal_inv_h, l.normal_log,
-          l.tangential, l.coupling_rr, l.coupling_rs, l.rotation_rr, l.rotation_rs, l.rotation_ss};
+  KindTable t;
+  for (int r = 0; r < 2; ++r)
+    for (int s = 0; s < 2; ++s) {
+      const int k = 2 * r + s;
+      const PairConstants& c = model.pair[r][s];
+      const LubricationPairConstants& l = c.lub_pair;
+      t.contact_gap[k] = c.contact_gap;
+      t.rep_cut[k] = c.repulsion ? c.rep.h_cut : kNever;
+      t.rep_delta[k] = c.rep.delta;
+      t.rep_inv_debye[k] = c.rep.inv_debye_length;
+      t.rep_F0[k] = c.rep.F0;
+      t.lub_cut[k] = c.lubrication ? l.outer_cutoff : kNever;
+      t.inner[k] = l.inner_cutoff;
+      t.xi_per_gap[k] = l.xi_per_gap;
+      t.normal_inv_h[k] = l.normal_inv_h;
+      t.normal_log[k] = l.normal_log;
+      t.tangential[k] = l.tangential;
+      t.coupling_rr[k] = l.coupling_rr;
+      t.coupling_rs[k] = l.coupling_rs;
+      t.rotation_rr[k] = l.rotation_rr;
+      t.rotation_rs[k] = l.rotation_rs;
+      t.rotation_ss[k] = l.rotation_ss;
+    }
+  return t;
 }
 
 // The pairs in reach of a block of rows, structure of arrays (one pad lane for an odd count).
 constexpr int kBlockPairs = 64;
 struct PairBlock {
-  static constexpr int kCap = kBlockPairs + 1;
-  alignas(16) double dx[kCap], dy[kCap], dz[kCap], dist2[kCap], zs[kCap];
-  alignas(16) double kx[kCap], ky[kCap], kz[kCap], vx[kCap], vy[kCap], vz[kCap];
-  alignas(16) double h[kCap], hr[kCap], log_term[kCap];
-  alignas(16) double f_x[kCap], f_y[kCap], f_z[kCap];
-  alignas(16) double tr_x[kCap], tr_y[kCap], tr_z[kCap];
-  alignas(16) double ts_x[kCap], ts_y[kCap], ts_z[kCap];
+  static constexpr int kCap = kBlockPairs + 3;  // up to three pad lanes (four lanes per register)
+  alignas(32) double dx[kCap], dy[kCap], dz[kCap], dist2[kCap], zs[kCap];
+  alignas(32) double kx[kCap], ky[kCap], kz[kCap], vx[kCap], vy[kCap], vz[kCap];
+  alignas(32) double h[kCap], hr[kCap], log_term[kCap];
+  alignas(32) double f_x[kCap], f_y[kCap], f_z[kCap];
+  alignas(32) double tr_x[kCap], tr_y[kCap], tr_z[kCap];
+  alignas(32) double ts_x[kCap], ts_y[kCap], ts_z[kCap];
   std::uint32_t q[kCap], i[kCap], j[kCap], kind[kCap];
   std::uint32_t row_i[kBlockPairs], row_end[kBlockPairs];  // rows complete in this block
   int count = 0, rows = 0;
@@ -126,184 +161,71 @@ struct PackedPass {
   const std::int32_t* __restrict slot;  // team: the foreign slot of each pair (or null)
   double* __restrict ff;                // team: this thread's foreign buffer
   PairHistory hist;
-  const LaneConstants* lc;              // [2 r + s]
+  const KindTable* kinds;
   const InteractionModel* model;
   const Vec3* flow_u;                   // resolved fluid (null otherwise)
   const Vec3* flow_w;
   double le_velocity, lub_shear, omega_flow_y, dt;
+  int lanes;                            // packed_pair_lanes(): 2 or 4 pairs per register
 };
 
-// Stages 2 to 4 on the block's pairs; results in f_*, tr_*, ts_*. Each stage is its own loop
-// with few live values: one loop for the whole model needs far more than 16 registers and
-// spills (about a third of its instructions in a first version of this pass).
-inline void evaluate_block(PairBlock& b, const PackedPass& s) {
-  const int n = b.count;
-  if (n & 1) {  // pad lane: a copy of the last pair (its results are not used, its history not touched)
-    b.dx[n] = b.dx[n - 1]; b.dy[n] = b.dy[n - 1]; b.dz[n] = b.dz[n - 1];
-    b.dist2[n] = b.dist2[n - 1]; b.zs[n] = b.zs[n - 1];
-    b.q[n] = b.q[n - 1]; b.i[n] = b.i[n - 1]; b.j[n] = b.j[n - 1]; b.kind[n] = b.kind[n - 1];
-  }
-  const int n2 = n + (n & 1);
-  const LaneConstants* lc = s.lc;
-  const double* __restrict radius = s.radius;
-// One constant of the two lanes' species pairs (c0, c1 below).
-#define SLURRY_LANES(field) (v2d{c0.field, c1.field})
-  // Stage 2: the unit vector k (r to s), the gap h = |d| - a_r - a_s, the regularised gap
-  // max(h, h_min) of Eq. (15)'s resistances, xi = 2 hr / (a_r + a_s) (to log_term for stage 3),
-  // and v_rel = u_r - u_s with the Lees-Edwards image's velocity.
-  for (int p = 0; p < n2; p += 2) {
-    const LaneConstants &c0 = lc[b.kind[p]], &c1 = lc[b.kind[p + 1]];
-    const std::uint32_t i0 = b.i[p], i1 = b.i[p + 1], j0 = b.j[p], j1 = b.j[p + 1];
-    const v2d dist = simd2::sqrt2(simd2::load(b.dist2 + p));
-    const v2d one{1.0, 1.0};
-    const v2d inv = one / dist;  // one division, not three
-    simd2::store(b.kx + p, simd2::load(b.dx + p) * inv);
-    simd2::store(b.ky + p, simd2::load(b.dy + p) * inv);
-    simd2::store(b.kz + p, simd2::load(b.dz + p) * inv);
-    const v2d h = dist - simd2::gather(radius, i0, i1) - simd2::gather(radius, j0, j1);
-    const v2d inner = SLURRY_LANES(inner);
-    const v2d hr = h < inner ? inner : h;  // std::max(h, inner)
-    simd2::store(b.h + p, h);
-    simd2::store(b.hr + p, hr);
-    simd2::store(b.log_term + p, hr * SLURRY_LANES(xi_per_gap));
-    v2d vsx = simd2::gather(s.pvx, j0, j1);
-    vsx += simd2::load(b.zs + p) * s.le_velocity;  // the velocity of the Lees-Edwards image of s
-    simd2::store(b.vx + p, simd2::gather(s.pvx, i0, i1) - vsx);
-    simd2::store(b.vy + p, simd2::gather(s.pvy, i0, i1) - simd2::gather(s.pvy, j0, j1));
-    simd2::store(b.vz + p, simd2::gather(s.pvz, i0, i1) - simd2::gather(s.pvz, j0, j1));
-  }
-  // Stage 3: L = ln(1/xi) (lubrication_pair's log_term) for the lubricated pairs: libm's log in a
-  // loop with nothing else live.
-  for (int p = 0; p < n; ++p)
-    b.log_term[p] = b.h[p] < lc[b.kind[p]].lub_cut ? -std::log(b.log_term[p]) : 0.0;
-  // Stage 4a: lubrication, Eqs. (15)-(16), as lubrication_pair<true> (see there for the
-  // expansion): the pair's force and torques start as these (+0.0 in a lane without).
-  for (int p = 0; p < n2; p += 2) {
-    const LaneConstants &c0 = lc[b.kind[p]], &c1 = lc[b.kind[p + 1]];
-    const v2i lubricated = simd2::load(b.h + p) < SLURRY_LANES(lub_cut);
-    if (!simd2::lanes(lubricated)) {
-      const v2d zero{0.0, 0.0};
-      for (double* a : {b.f_x, b.f_y, b.f_z, b.tr_x, b.tr_y, b.tr_z, b.ts_x, b.ts_y, b.ts_z}) simd2::store(a + p, zero);
-      continue;
-    }
-    const std::uint32_t i0 = b.i[p], i1 = b.i[p + 1], j0 = b.j[p], j1 = b.j[p + 1];
-    const v2d kx = simd2::load(b.kx + p), ky = simd2::load(b.ky + p), kz = simd2::load(b.kz + p);
-    const v2d L = simd2::load(b.log_term + p);
-    // du = u_r - u_s and the rotations relative to the undisturbed flow (pair_pass, frame).
-    v2d dux = simd2::load(b.vx + p), duy = simd2::load(b.vy + p), duz = simd2::load(b.vz + p);
-    v2d rx = simd2::gather(s.pwx, i0, i1), ry = simd2::gather(s.pwy, i0, i1), rz = simd2::gather(s.pwz, i0, i1);
-    v2d sx = simd2::gather(s.pwx, j0, j1), sy = simd2::gather(s.pwy, j0, j1), sz = simd2::gather(s.pwz, j0, j1);
-    if (s.flow_u) {
-      const Vec3 *ui0 = s.flow_u + i0, *ui1 = s.flow_u + i1, *uj0 = s.flow_u + j0, *uj1 = s.flow_u + j1;
-      dux -= v2d{ui0->x, ui1->x} - v2d{uj0->x, uj1->x};
-      duy -= v2d{ui0->y, ui1->y} - v2d{uj0->y, uj1->y};
-      duz -= v2d{ui0->z, ui1->z} - v2d{uj0->z, uj1->z};
-      const Vec3 *wi0 = s.flow_w + i0, *wi1 = s.flow_w + i1, *wj0 = s.flow_w + j0, *wj1 = s.flow_w + j1;
-      rx -= v2d{wi0->x, wi1->x}; ry -= v2d{wi0->y, wi1->y}; rz -= v2d{wi0->z, wi1->z};
-      sx -= v2d{wj0->x, wj1->x}; sy -= v2d{wj0->y, wj1->y}; sz -= v2d{wj0->z, wj1->z};
-    } else {
-      dux += s.lub_shear * simd2::load(b.dz + p);
-      rx -= 0.0; ry -= s.omega_flow_y; rz -= 0.0;  // omega - omega_flow, as the one loop
-      sx -= 0.0; sy -= s.omega_flow_y; sz -= 0.0;
-    }
-    {  // F_r = (YA - XA) du_n k - YA du + (B11 omega_r + B21 omega_s) x k
-      const v2d XA = SLURRY_LANES(normal_inv_h) / simd2::load(b.hr + p) + SLURRY_LANES(normal_log) * L;
-      const v2d YA = SLURRY_LANES(tangential) * L;
-      const v2d B11 = SLURRY_LANES(coupling_rr) * L, B21 = SLURRY_LANES(coupling_rs) * L;
-      const v2d spx = B11 * rx + B21 * sx, spy = B11 * ry + B21 * sy, spz = B11 * rz + B21 * sz;
-      const v2d tn = (YA - XA) * (dux * kx + duy * ky + duz * kz);
-      simd2::store(b.f_x + p, simd2::keep(tn * kx - YA * dux + (spy * kz - spz * ky), lubricated));
-      simd2::store(b.f_y + p, simd2::keep(tn * ky - YA * duy + (spz * kx - spx * kz), lubricated));
-      simd2::store(b.f_z + p, simd2::keep(tn * kz - YA * duz + (spx * ky - spy * kx), lubricated));
-    }
-    const v2d wr_n = rx * kx + ry * ky + rz * kz;
-    const v2d ws_n = sx * kx + sy * ky + sz * kz;
-    const v2d dkx = duy * kz - duz * ky, dky = duz * kx - dux * kz, dkz = dux * ky - duy * kx;  // du x k
-    const v2d C12 = SLURRY_LANES(rotation_rs) * L;
-    {  // T_r = (C11 omega_r.k + C12 omega_s.k) k - B11 du x k - (C11 omega_r + C12 omega_s)
-      const v2d B11 = SLURRY_LANES(coupling_rr) * L, C11 = SLURRY_LANES(rotation_rr) * L;
-      const v2d t = C11 * wr_n + C12 * ws_n;
-      simd2::store(b.tr_x + p, simd2::keep(t * kx - B11 * dkx - (C11 * rx + C12 * sx), lubricated));
-      simd2::store(b.tr_y + p, simd2::keep(t * ky - B11 * dky - (C11 * ry + C12 * sy), lubricated));
-      simd2::store(b.tr_z + p, simd2::keep(t * kz - B11 * dkz - (C11 * rz + C12 * sz), lubricated));
-    }
-    {  // T_s = (C22 omega_s.k + C12 omega_r.k) k - B21 du x k - (C22 omega_s + C12 omega_r)
-      const v2d B21 = SLURRY_LANES(coupling_rs) * L, C22 = SLURRY_LANES(rotation_ss) * L;
-      const v2d t = C22 * ws_n + C12 * wr_n;
-      simd2::store(b.ts_x + p, simd2::keep(t * kx - B21 * dkx - (C22 * sx + C12 * rx), lubricated));
-      simd2::store(b.ts_y + p, simd2::keep(t * ky - B21 * dky - (C22 * sy + C12 * ry), lubricated));
-      simd2::store(b.ts_z + p, simd2::keep(t * kz - B21 * dkz - (C22 * sz + C12 * rz), lubricated));
-    }
-  }
-  // Stage 4b: contact and repulsion. The one loop sums f = ((0 + F_contact) + F_repulsion) +
-  // F_lubrication and T = (0 + T_contact) + T_lubrication; here F_lubrication is already in f_*,
-  // and base = (0 + F_contact) + F_repulsion is added to it last (x + y = y + x exactly).
-  const double* __restrict pwx = s.pwx;
-  const double* __restrict pwy = s.pwy;
-  const double* __restrict pwz = s.pwz;
-  for (int p = 0; p < n2; p += 2) {
-    const LaneConstants &c0 = lc[b.kind[p]], &c1 = lc[b.kind[p + 1]];
-    const v2d h = simd2::load(b.h + p);
-    const int touching = simd2::lanes(h < SLURRY_LANES(contact_gap));
-    const v2i repels = h < SLURRY_LANES(rep_cut);
-    const int live = p + 1 < n ? 3 : 1;  // the pad lane is not a pair
-    if (!touching) {
-      release_history(s.hist, b.q[p]);
-      if (live & 2) release_history(s.hist, b.q[p + 1]);
-      if (!simd2::lanes(repels)) continue;  // f = 0 + F_lubrication: already there
-    }
-    const v2d zero{0.0, 0.0};
-    v2d bx = zero, by = zero, bz = zero;
-    if (touching) {
-      // Contact, Eqs. (26)-(31): the scalar evaluator per touching lane (it carries the
-      // history; rare in a suspension). T = (0 + T_contact) + T_lubrication straight away.
-      for (int l = 0; l < 2; ++l) {
-        if (!(live >> l & 1)) continue;
-        const int k = p + l;
-        const std::uint32_t q = b.q[k];
-        if (!(touching >> l & 1)) {
-          release_history(s.hist, q);
-          continue;
-        }
-        const std::uint32_t kd = b.kind[k];
-        const PairConstants& c = s.model->pair[kd >> 1][kd & 1];
-        const std::uint32_t ir = b.i[k], is = b.j[k];
-        Vec3 shear{s.hist.sx[q], s.hist.sy[q], s.hist.sz[q]};
-        const ContactForce cf = contact_force(c, Vec3{b.kx[k], b.ky[k], b.kz[k]}, b.h[k], radius[ir], radius[is],
-                                              Vec3{b.vx[k], b.vy[k], b.vz[k]}, Vec3{pwx[ir], pwy[ir], pwz[ir]},
-                                              Vec3{pwx[is], pwy[is], pwz[is]}, shear, s.dt);
-        s.hist.sx[q] = shear.x;
-        s.hist.sy[q] = shear.y;
-        s.hist.sz[q] = shear.z;
-        s.hist.touching[q] = 1;
-        bx[l] = 0.0 + cf.force_r.x;
-        by[l] = 0.0 + cf.force_r.y;
-        bz[l] = 0.0 + cf.force_r.z;
-        b.tr_x[k] = (0.0 + cf.torque_r.x) + b.tr_x[k];
-        b.tr_y[k] = (0.0 + cf.torque_r.y) + b.tr_y[k];
-        b.tr_z[k] = (0.0 + cf.torque_r.z) + b.tr_z[k];
-        b.ts_x[k] = (0.0 + cf.torque_s.x) + b.ts_x[k];
-        b.ts_y[k] = (0.0 + cf.torque_s.y) + b.ts_y[k];
-        b.ts_z[k] = (0.0 + cf.torque_s.z) + b.ts_z[k];
-      }
-    }
-    if (simd2::lanes(repels)) {
-      // Repulsion, Eq. (35) (repulsive_force): F0 up to the asperity contact, then F0 exp(-(h -
-      // delta)/lambda_D); the force on r is -|F| k.
-      const v2d delta = SLURRY_LANES(rep_delta), F0 = SLURRY_LANES(rep_F0);
-      const v2d x = simd2::keep((delta - h) * SLURRY_LANES(rep_inv_debye), repels);  // 0 in a lane without
-      const v2d rf = h <= delta ? F0 : F0 * fast_math::exp_lanes(x);
-      const v2d m = -rf;
-      bx += simd2::keep(m * simd2::load(b.kx + p), repels);
-      by += simd2::keep(m * simd2::load(b.ky + p), repels);
-      bz += simd2::keep(m * simd2::load(b.kz + p), repels);
-    }
-    simd2::store(b.f_x + p, bx + simd2::load(b.f_x + p));
-    simd2::store(b.f_y + p, by + simd2::load(b.f_y + p));
-    simd2::store(b.f_z + p, bz + simd2::load(b.f_z + p));
-  }
-#undef SLURRY_LANES
+// Stages 2 to 4 (interactions/packed_block.inc), once per register width. The lane vocabulary
+// the kernel is written in, for two lanes (SSE2, every x86-64 CPU) and four (AVX2, chosen at run
+// time: packed_pair_lanes). Same operations lane by lane at both widths: the same bits.
+namespace lanes2 {
+constexpr int kW = 2, kAllLanes = 3;
+using vd = simd2::v2d;
+using vi = simd2::v2i;
+using simd2::keep;
+using simd2::lanes;
+using simd2::load;
+using simd2::store;
+inline vd sqrt_lanes(vd x) { return simd2::sqrt2(x); }
+inline vd gather(const double* __restrict a, const std::uint32_t* idx) { return vd{a[idx[0]], a[idx[1]]}; }
+inline vd gather_member(const Vec3* a, const std::uint32_t* idx, double Vec3::*m) {
+  return vd{a[idx[0]].*m, a[idx[1]].*m};
 }
+struct KindLanes {
+  std::uint32_t k0, k1;
+};
+inline KindLanes kind_lanes(const std::uint32_t* kind) { return {kind[0], kind[1]}; }
+inline vd kinds(const double* table, KindLanes k) { return vd{table[k.k0], table[k.k1]}; }
+#include "slurry/interactions/packed_block.inc"
+}  // namespace lanes2
+
+#if SLURRY_PACKED_AVX2
+#pragma GCC push_options
+#pragma GCC target("avx2")  // not "fma": a fused multiply-add would round differently from SSE2
+namespace lanes4 {
+constexpr int kW = 4, kAllLanes = 15;
+typedef double vd __attribute__((vector_size(32)));
+typedef std::int64_t vi __attribute__((vector_size(32)));
+inline vd load(const double* p) { return _mm256_load_pd(p); }  // p 32-byte aligned
+inline void store(double* p, vd v) { _mm256_store_pd(p, v); }
+inline vd keep(vd x, vi m) { return (vd)((vi)x & m); }
+inline int lanes(vi m) { return _mm256_movemask_pd((__m256d)m); }
+inline vd sqrt_lanes(vd x) { return _mm256_sqrt_pd(x); }
+inline vd gather(const double* __restrict a, const std::uint32_t* idx) {
+  return vd{a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]]};
+}
+inline vd gather_member(const Vec3* a, const std::uint32_t* idx, double Vec3::*m) {
+  return vd{a[idx[0]].*m, a[idx[1]].*m, a[idx[2]].*m, a[idx[3]].*m};
+}
+// The permutation of a table's four doubles that picks each lane's kind: the 32-bit halves 2k
+// and 2k + 1 of double k (one vpermd per constant).
+using KindLanes = __m256i;
+inline KindLanes kind_lanes(const std::uint32_t* kind) {
+  const __m256i k = _mm256_cvtepu32_epi64(_mm_loadu_si128(reinterpret_cast<const __m128i*>(kind)));
+  const __m256i lo = _mm256_add_epi64(k, k);
+  return _mm256_or_si256(lo, _mm256_slli_epi64(_mm256_add_epi64(lo, _mm256_set1_epi64x(1)), 32));
+}
+inline vd kinds(const double* table, KindLanes k) {
+  return (vd)_mm256_permutevar8x32_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(table)), k);
+}
+#include "slurry/interactions/packed_block.inc"
+}  // namespace lanes4
+#pragma GCC pop_options
+#endif
 
 // Stage 5: the block's forces into the particles, in the one-loop pass's order. (Local
 // pointers and sums: through `b` and `s` the compiler would store the row's sums back and reload
@@ -351,7 +273,12 @@ inline void scatter_block(PairBlock& b, const PackedPass& s) {
 // compiler spill the loop's own (partner, positions, bounds) for every listed pair.
 __attribute__((noinline)) void flush_block(PairBlock& b, const PackedPass& s) {
   if (b.count == 0) return;
-  evaluate_block(b, s);
+#if SLURRY_PACKED_AVX2
+  if (s.lanes == 4) lanes4::evaluate_block(b, s);
+  else lanes2::evaluate_block(b, s);
+#else
+  lanes2::evaluate_block(b, s);
+#endif
   scatter_block(b, s);
 }
 
@@ -520,17 +447,15 @@ template <bool kLeesEdwards>
 void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                       const AmbientShear& flow, double dt, ForceBuffers& buf, const TeamRows& rows) {
   const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;  // as pair_pass
-  LaneConstants lanes[4];
-  for (int r = 0; r < 2; ++r)
-    for (int s = 0; s < 2; ++s) lanes[2 * r + s] = lane_constants(model.pair[r][s]);
+  const KindTable kinds = kind_table(model);
   {
     const PackedPass pass{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
                           p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
                           p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
                           rows.slot, rows.ff,
                           PairHistory{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()},
-                          lanes, &model, flow.flow_velocity, flow.flow_rotation, box.le_velocity, lub_shear,
-                          0.5 * lub_shear, dt};
+                          &kinds, &model, flow.flow_velocity, flow.flow_rotation, box.le_velocity, lub_shear,
+                          0.5 * lub_shear, dt, packed_pair_lanes()};
     packed_rows<kLeesEdwards>(rows.row_lo, rows.row_hi, pass, box, p.species.data(), list.first.data(),
                               list.partner.data(), list.reach2.data(), list.partner.size(), list.row_image.data());
     add_foreign_shares(p, buf, rows);
@@ -821,6 +746,41 @@ void set_pair_forces_in_team(ParticleSet& p, NeighborList& list, const Interacti
                              const AmbientShear& flow, double dt, ForceBuffers& buffers) {
   untallied_pass_rows(p, list, model, box, flow, dt, buffers, begin_team_rows(p, list, buffers, p.size(), buffers.team));
 }
+
+namespace {
+bool cpu_has_avx2() {
+#if SLURRY_PACKED_AVX2
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+int lanes_from_environment() {
+  const char* e = std::getenv("SLURRY_SIMD");
+  const std::string v = e ? e : "auto";
+  if (v == "auto" || v.empty()) return cpu_has_avx2() ? 4 : 2;
+  if (v == "sse2") return 2;
+  if (v == "avx2") {
+    if (!cpu_has_avx2()) throw InputError("SLURRY_SIMD", v, "this CPU (or build) has no AVX2: use sse2 or auto");
+    return 4;
+  }
+  throw InputError("SLURRY_SIMD", v, "one of auto (AVX2 where the CPU has it), avx2, sse2");
+}
+int g_packed_lanes = 0;  // 0: not chosen yet
+}  // namespace
+
+int packed_pair_lanes() {
+  if (g_packed_lanes == 0) g_packed_lanes = lanes_from_environment();
+  return g_packed_lanes;
+}
+
+void set_packed_pair_lanes(int lanes) {
+  if (lanes != 2 && lanes != 4) throw InputError("packed pair lanes", std::to_string(lanes), "2 or 4");
+  if (lanes == 4 && !cpu_has_avx2()) throw InputError("packed pair lanes", "4", "needs AVX2, which this CPU (or build) lacks");
+  g_packed_lanes = lanes;
+}
+
+bool packed_pair_lanes_available(int lanes) { return lanes == 2 || (lanes == 4 && cpu_has_avx2()); }
 
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
                      std::vector<std::uint32_t>& out) {

@@ -61,6 +61,16 @@ void set_pair_forces_in_team(ParticleSet& p, NeighborList& list, const Interacti
 void add_wall_forces_rows(ParticleSet& p, const InteractionModel& model, const Box& box, double wall_velocity, double dt,
                           const std::vector<std::uint32_t>& candidates, std::size_t row_lo, std::size_t row_hi);
 
+// The packed pair pass's register width (the steps without stress tallies on lubricated or
+// repulsive systems): 4 pairs per register where the CPU has AVX2, else 2 (SSE2). Chosen once,
+// from the environment variable SLURRY_SIMD = auto (default) | avx2 | sse2; a value it does not
+// know, or avx2 on a CPU without it, is an InputError. Both widths give the same bits
+// (tests/unit/test_packed_pairs.cpp). set_packed_pair_lanes (2 or 4) is for tests and benchmarks;
+// call it outside parallel regions.
+int packed_pair_lanes();
+void set_packed_pair_lanes(int lanes);
+bool packed_pair_lanes_available(int lanes);
+
 // The particles within a wall's interaction reach plus `skin`.
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
                      std::vector<std::uint32_t>& out);
