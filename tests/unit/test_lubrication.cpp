@@ -5,11 +5,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <cstdio>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 
+#include "slurry/core/fast_math.hpp"
+#include "slurry/core/simd2.hpp"
 #include "slurry/interactions/lubrication.hpp"
 
 namespace slurry {
@@ -500,4 +504,63 @@ TEST(LubricationWall, RegularisationCutoffAndDissipation) {
 }
 
 }  // namespace
+}  // namespace slurry
+
+namespace slurry {
+namespace {
+
+// The ulps between a and the reference b (both finite, same sign).
+double ulps(double a, double b) {
+  const double gap = std::nextafter(std::abs(b), std::numeric_limits<double>::infinity()) - std::abs(b);
+  return std::abs(a - b) / gap;
+}
+
+}  // namespace
+
+// ln(1/xi) of Eqs. (15)-(16): fast_math::log within 1 ulp of glibc's (itself correctly rounded in
+// nearly all cases) over the gaps the kernel sees (xi from 1e-6 to 1) and far beyond, and libm's
+// answer outside the normal positive numbers.
+TEST(FastLog, WithinOneUlpOfLibm) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> decades(-300.0, 300.0), kernel(-6.0, 0.5);
+  double worst = 0;
+  for (int k = 0; k < 400000; ++k) {
+    const double x = std::pow(10.0, k % 2 ? kernel(rng) : decades(rng));
+    worst = std::max(worst, ulps(fast_math::log(x), std::log(x)));
+  }
+  EXPECT_LE(worst, 1.0);
+  for (double x : {1.0, 2.0, 0.5, std::sqrt(0.5), std::nextafter(std::sqrt(0.5), 1.0), std::sqrt(2.0), 0x1p-1022,
+                   std::numeric_limits<double>::max()})
+    EXPECT_LE(ulps(fast_math::log(x), std::log(x)), 1.0) << x;
+  EXPECT_EQ(fast_math::log(1.0), 0.0);
+  EXPECT_EQ(fast_math::log(0.0), -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(fast_math::log(-1.0)));
+  EXPECT_TRUE(std::isnan(fast_math::log(std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_EQ(fast_math::log(std::numeric_limits<double>::infinity()), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(fast_math::log(0x1p-1074), std::log(0x1p-1074));  // subnormal: libm's
+}
+
+// (-Wpsabi: a four-lane vector in a test compiled without AVX; nothing passes it across TUs.)
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+// The packed kernel's log_lanes (two and four lanes): each lane bit-identical to the scalar log,
+// also when a lane leaves the fast path (then every lane takes the scalar one).
+TEST(FastLog, LanesBitIdenticalToScalar) {
+  typedef double v4d __attribute__((vector_size(32)));
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> kernel(-6.0, 0.5);
+  const double special[] = {0.0, -1.0, 0x1p-1074, std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::quiet_NaN()};
+  const auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (int k = 0; k < 100000; ++k) {
+    double x[4];
+    for (double& v : x) v = std::pow(10.0, kernel(rng));
+    if (k % 1000 == 0) x[k / 1000 % 4] = special[k / 4000 % 5];
+    const simd2::v2d e2 = fast_math::log_lanes(simd2::v2d{x[0], x[1]});
+    const v4d e4 = fast_math::log_lanes(v4d{x[0], x[1], x[2], x[3]});
+    for (int l = 0; l < 2; ++l) ASSERT_TRUE(same(e2[l], fast_math::log(x[l]))) << x[l];
+    for (int l = 0; l < 4; ++l) ASSERT_TRUE(same(e4[l], fast_math::log(x[l]))) << x[l];
+  }
+}
+
 }  // namespace slurry

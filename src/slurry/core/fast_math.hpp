@@ -1,22 +1,26 @@
 #pragma once
-// Inline exp for the pair kernel: Eq. (35)'s exp(-(h - delta)/lambda_D), once per repelling pair
-// per step.
+// Inline exp and log for the pair kernel: Eq. (35)'s exp(-(h - delta)/lambda_D), once per
+// repelling pair per step, and Eqs. (15)-(16)'s ln(1/xi), once per lubricated pair per step.
 //
 // Why not libm: the call itself is cheap, but the x86-64 ABI keeps no SSE register across a
 // call, so every live double of the pair loop is stored before and reloaded after each call
-// (about 25-30 instructions per call in the pair pass). This is the textbook table-driven
-// reduction (P. T. P. Tang, ACM TOMS 15 (1989) 144): a short table, a small polynomial, no
-// division, and no data-dependent branch for the arguments the kernel passes (anything outside
-// the fast path goes to libm). Accuracy: within 2 ulp of the correctly rounded result
-// (tests/unit/test_repulsion.cpp compares against libm over the kernel's range and beyond). The
-// results can differ from glibc's in the last bit, so a run is reproducible, but not
-// bit-identical to one made with libm's exp. (A table-driven log of the same kind, for
-// lubrication's ln(1/xi), cut instructions but was slower than glibc's FMA log in wall time:
-// docs/performance.md, issue 7, second pass.)
+// (about 25-30 instructions per call in the pair pass), and a call is one lane at a time where
+// the packed kernel has two or four. exp is the textbook table-driven reduction (P. T. P. Tang,
+// ACM TOMS 15 (1989) 144): a short table, a small polynomial, no division, and no data-dependent
+// branch for the arguments the kernel passes (anything outside the fast path goes to libm).
+// Accuracy: within 2 ulp of the correctly rounded result (tests/unit/test_repulsion.cpp compares
+// against libm over the kernel's range and beyond). log is the classic reduction to
+// [sqrt(1/2), sqrt(2)) with the atanh series in s = f / (2 + f) (fdlibm's e_log.c, Sun
+// Microsystems 1993: its minimax coefficients Lg1-Lg7, our code): no table, one division, under
+// 1 ulp (tests/unit/test_lubrication.cpp). The scalar log had fewer instructions but was slower
+// in wall time than glibc's FMA log one lane at a time (docs/performance.md, issue 7, second
+// pass); four lanes per division pay (seventh pass). The results can differ from glibc's in the
+// last bit, so a run is reproducible, but not bit-identical to one made with libm.
 #include <array>
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 
 namespace slurry::fast_math {
@@ -62,7 +66,40 @@ struct LaneInts<4> {
   typedef std::int64_t I __attribute__((vector_size(32)));
 };
 
+// log: x = 2^k m, m in [sqrt(1/2), sqrt(2)), f = m - 1 (exact), s = f / (2 + f);
+// ln(1 + f) = f - f^2/2 + s (f^2/2 + R(s^2)), R the minimax polynomial of fdlibm's e_log.c.
+// k comes from the bits of x less those of sqrt(1/2), biased by 1024 in the exponent field so that
+// a logical shift gives it (AVX2 has no 64-bit arithmetic shift); the double of an integer kb <
+// 2^52 is the bits of 2^52 + kb less 2^52.
+inline constexpr std::uint64_t kSqrtHalfBits = 0x3fe6a09e667f3bcdull;  // sqrt(1/2)
+inline constexpr std::uint64_t kBias = 1024ull << 52;
+inline constexpr std::uint64_t kTwo52Bits = 0x4330000000000000ull;  // 2^52
+inline constexpr double kTwo52Bias = 0x1p52 + 1024.0;
+inline constexpr double kLg1 = 6.666666666666735130e-01, kLg2 = 3.999999999940941908e-01,
+                        kLg3 = 2.857142874366239149e-01, kLg4 = 2.222219843214978396e-01,
+                        kLg5 = 1.818357216161805012e-01, kLg6 = 1.531383769920937332e-01,
+                        kLg7 = 1.479819860511658591e-01;
+// ln 2 in two parts; the first has 32 trailing zero bits, so k * kLn2Hi is exact (|k| < 1100).
+inline constexpr double kLn2Hi = 6.93147180369123816490e-01, kLn2Lo = 1.90821492927058770002e-10;
+inline constexpr double kMinNormal = 0x1p-1022;
+
 }  // namespace detail
+
+// ln x. Zero, negative, subnormal, infinite and NaN arguments go to std::log.
+inline double log(double x) {
+  if (!(x >= detail::kMinNormal && x <= std::numeric_limits<double>::max())) return std::log(x);
+  using namespace detail;
+  const std::uint64_t u = std::bit_cast<std::uint64_t>(x);
+  const std::uint64_t kb = (u - kSqrtHalfBits + kBias) >> 52;  // k + 1024: x / 2^k in [sqrt(1/2), sqrt(2))
+  const double m = std::bit_cast<double>(u - ((kb << 52) - kBias));
+  const double kd = std::bit_cast<double>(kTwo52Bits + kb) - kTwo52Bias;
+  const double f = m - 1.0;
+  const double s = f / (2.0 + f);
+  const double z = s * s, w = z * z;
+  const double r = z * (kLg1 + w * (kLg3 + w * (kLg5 + w * kLg7))) + w * (kLg2 + w * (kLg4 + w * kLg6));
+  const double hfsq = 0.5 * f * f;
+  return kd * kLn2Hi - ((hfsq - (s * (hfsq + r) + kd * kLn2Lo)) - f);
+}
 
 // e^x. Arguments beyond |x| = 700 (overflow, underflow, subnormal results), NaN and infinities
 // go to std::exp.
@@ -117,6 +154,33 @@ template <class V>
   sbits += ki << (52 - kExpBits);
   const V scale = (V)sbits;
   return scale + scale * p;
+}
+
+// log() of the lanes, as exp_lanes: the same operations lane by lane (bit-identical to log()).
+template <class V>
+[[gnu::always_inline]] inline V log_lanes(V x) {
+  using namespace detail;
+  constexpr int kW = sizeof(V) / sizeof(double);
+  using U = typename LaneInts<kW>::U;
+  using I = typename LaneInts<kW>::I;
+  const I fast = (x >= kMinNormal) & (x <= std::numeric_limits<double>::max());  // NaN compares false
+  std::int64_t all = -1;
+  for (int l = 0; l < kW; ++l) all &= fast[l];
+  if (!all) {
+    V e;
+    for (int l = 0; l < kW; ++l) e[l] = log(x[l]);
+    return e;
+  }
+  const U u = (U)x;
+  const U kb = (u - kSqrtHalfBits + kBias) >> 52;
+  const V m = (V)(u - ((kb << 52) - kBias));
+  const V kd = (V)(kTwo52Bits + kb) - kTwo52Bias;
+  const V f = m - 1.0;
+  const V s = f / (2.0 + f);
+  const V z = s * s, w = z * z;
+  const V r = z * (kLg1 + w * (kLg3 + w * (kLg5 + w * kLg7))) + w * (kLg2 + w * (kLg4 + w * kLg6));
+  const V hfsq = 0.5 * f * f;
+  return kd * kLn2Hi - ((hfsq - (s * (hfsq + r) + kd * kLn2Lo)) - f);
 }
 #pragma GCC diagnostic pop
 

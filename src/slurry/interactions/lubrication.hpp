@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "slurry/core/fast_math.hpp"
 #include "slurry/core/vec3.hpp"
 
 namespace slurry {
@@ -118,9 +119,8 @@ struct LubricationPairForces {
 //
 // The projections are expanded so that the pair costs two cross products and three dot
 // products (this runs once per lubricated pair per step, the pair loop's largest cost). The
-// log stays libm's: an inline series (one division, a degree-9 polynomial) had fewer
-// instructions but was slower than glibc's table-driven log, and so was a division-free
-// table-driven one (docs/performance.md, issue 7 and its second pass).
+// log is fast_math::log, which the packed pass evaluates two or four lanes at a time with the
+// same operations (log_lanes): the one loop and the packed pass give the same bits.
 //   F_r = -XA du_n k - YA (du - du_n k) + B11 omega_r x k + B21 omega_s x k
 //       = (YA - XA) du_n k - YA du + (B11 omega_r + B21 omega_s) x k
 //   T_r = -B11 du x k - C11 (I - kk).omega_r - C12 (I - kk).omega_s
@@ -134,7 +134,7 @@ inline LubricationPairForces lubrication_pair(const LubricationPairConstants& c,
                                               const Vec3& omega_s) {
   const double hr = std::max(h, c.inner_cutoff);
   const double on = kWithinCutoff || h < c.outer_cutoff ? 1.0 : 0.0;
-  const double log_term = -std::log(hr * c.xi_per_gap) * on;  // ln(1/xi), zero beyond h_max
+  const double log_term = -fast_math::log(hr * c.xi_per_gap) * on;  // ln(1/xi), zero beyond h_max
   const double XA = c.normal_inv_h * on / hr + c.normal_log * log_term;
   const double YA = c.tangential * log_term;
   const double B11 = c.coupling_rr * log_term;

@@ -55,9 +55,16 @@ inline void evaluate_block(PairBlock& b, const PackedPass& s) {
     store(b.vy + p, gather(s.pvy, ip) - gather(s.pvy, jp));
     store(b.vz + p, gather(s.pvz, ip) - gather(s.pvz, jp));
   }
-  // Stage 3: L = ln(1/xi) (lubrication_pair's log_term) for the lubricated pairs: libm's log in a
-  // loop with nothing else live.
-  for (int p = 0; p < n; ++p) b.log_term[p] = b.h[p] < kt.lub_cut[b.kind[p]] ? -std::log(b.log_term[p]) : 0.0;
+  // Stage 3: L = ln(1/xi) (lubrication_pair's log_term) for the lubricated lanes, +0.0 in the
+  // others (their xi, which may be 0 for a species pair without lubrication, becomes 1 first, so
+  // that log_lanes stays on its fast path).
+  for (int p = 0; p < n_lanes; p += kW) {
+    const KindLanes kl = kind_lanes(b.kind + p);
+    const vi lubricated = load(b.h + p) < SLURRY_LANES(lub_cut);
+    if (!lanes(lubricated)) continue;  // stage 4a does not read it
+    const vd xi = load(b.log_term + p);
+    store(b.log_term + p, keep(-fast_math::log_lanes(lubricated ? xi : vd{} + 1.0), lubricated));
+  }
   // Stage 4a: lubrication, Eqs. (15)-(16), as lubrication_pair<true> (see there for the
   // expansion): the pair's force and torques start as these (+0.0 in a lane without).
   for (int p = 0; p < n_lanes; p += kW) {
