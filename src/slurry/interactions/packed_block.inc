@@ -19,6 +19,71 @@
 // Each stage is its own loop with few live values: one loop for the whole model needs far more
 // than 16 registers and spills (about a third of its instructions in a first version of this
 // pass).
+// Contact, Eqs. (26)-(31), on all lanes at once: contact_force's operations in its order
+// (interactions/contact.hpp; a * b = b * a and a + b = b + a exactly), its two branches as
+// selects, so each touching lane gets contact_force's bits. (Per lane, its sliding test and the
+// touching test were branches the CPU could not predict, and its square root and divisions one
+// long dependency chain per contact.) The other lanes' results are not used.
+struct ContactLanes {
+  vd fx, fy, fz, trx, tr_y, trz, tsx, tsy, tsz;  // force on r, torques on r and s
+  vd sx, sy, sz;                                  // the updated tangential spring (Eq. 28)
+};
+inline ContactLanes contact_lanes(const PairBlock& b, const PackedPass& s, int p, const KindLanes& kl) {
+  const KindTable& kt = *s.kinds;
+  const std::uint32_t* ip = b.i + p;
+  const std::uint32_t* jp = b.j + p;
+  const vd kx = load(b.kx + p), ky = load(b.ky + p), kz = load(b.kz + p), h = load(b.h + p);
+  const vd ar = gather(s.radius, ip), as = gather(s.radius, jp);
+  // Eq. (30): u = v_rel + (a_r w_r + a_s w_s) x k; Eq. (31): u_n = u.k, u_t = u - u_n k.
+  const vd ax = ar * gather(s.pwx, ip) + as * gather(s.pwx, jp);
+  const vd ay = ar * gather(s.pwy, ip) + as * gather(s.pwy, jp);
+  const vd az = ar * gather(s.pwz, ip) + as * gather(s.pwz, jp);
+  const vd ux = load(b.vx + p) + (ay * kz - az * ky);
+  const vd uy = load(b.vy + p) + (az * kx - ax * kz);
+  const vd uz = load(b.vz + p) + (ax * ky - ay * kx);
+  const vd un = ux * kx + uy * ky + uz * kz;
+  const vd utx = ux - un * kx, uty = uy - un * ky, utz = uz - un * kz;
+  // Eq. (27).
+  const vd fn = kinds(kt.k_n, kl) * (kinds(kt.contact_gap, kl) - h) + kinds(kt.gamma_n, kl) * un;
+  const vd mfn = -fn;
+  // Eq. (28): the stored spring rotated into the tangent plane (its length kept), this step's
+  // slip added, capped at mu |F_n|.
+  vd sx = gather(s.hist.sx, b.q + p), sy = gather(s.hist.sy, b.q + p), sz = gather(s.hist.sz, b.q + p);
+  const vd s2_old = sx * sx + sy * sy + sz * sz;
+  const vd sk = sx * kx + sy * ky + sz * kz;
+  sx = sx - sk * kx;
+  sy = sy - sk * ky;
+  sz = sz - sk * kz;
+  const vd s2_new = sx * sx + sy * sy + sz * sz;
+  const vi rescale = (s2_new > 0.0) & (s2_new != s2_old);
+  const vd keep_length = sqrt_lanes(s2_old / s2_new);
+  sx = rescale ? sx * keep_length : sx;
+  sy = rescale ? sy * keep_length : sy;
+  sz = rescale ? sz * keep_length : sz;
+  sx = sx + s.dt * utx;
+  sy = sy + s.dt * uty;
+  sz = sz + s.dt * utz;
+  const vd k_t = kinds(kt.k_t, kl);
+  const vd mkt = -k_t;
+  vd Fx = mkt * sx, Fy = mkt * sy, Fz = mkt * sz;
+  const vd ft = sqrt_lanes(Fx * Fx + Fy * Fy + Fz * Fz);
+  const vd abs_fn = (vd)((vi)fn & 0x7fffffffffffffffll);
+  const vd fmax = kinds(kt.friction, kl) * abs_fn;
+  const vi sliding = ft > fmax;  // the spring is truncated to the Coulomb limit
+  const vd cap = fmax / ft;
+  Fx = sliding ? Fx * cap : Fx;
+  Fy = sliding ? Fy * cap : Fy;
+  Fz = sliding ? Fz * cap : Fz;
+  const vd minv_kt = -(1.0 / k_t);
+  sx = sliding ? minv_kt * Fx : sx;
+  sy = sliding ? minv_kt * Fy : sy;
+  sz = sliding ? minv_kt * Fz : sz;
+  // F_r = F_n + F_t; T_r = a_r k x F_t, T_s = a_s k x F_t (Eq. 29).
+  const vd cx = ky * Fz - kz * Fy, cy = kz * Fx - kx * Fz, cz = kx * Fy - ky * Fx;
+  return {mfn * kx + Fx, mfn * ky + Fy, mfn * kz + Fz, ar * cx, ar * cy, ar * cz, as * cx, as * cy, as * cz,
+          sx, sy, sz};
+}
+
 inline void evaluate_block(PairBlock& b, const PackedPass& s) {
   const int n = b.count;
   const int n_lanes = (n + kW - 1) / kW * kW;
@@ -130,52 +195,37 @@ inline void evaluate_block(PairBlock& b, const PackedPass& s) {
   // Stage 4b: contact and repulsion. The one loop sums f = ((0 + F_contact) + F_repulsion) +
   // F_lubrication and T = (0 + T_contact) + T_lubrication; here F_lubrication is already in f_*,
   // and base = (0 + F_contact) + F_repulsion is added to it last (x + y = y + x exactly).
-  const double* __restrict pwx = s.pwx;
-  const double* __restrict pwy = s.pwy;
-  const double* __restrict pwz = s.pwz;
   for (int p = 0; p < n_lanes; p += kW) {
     const KindLanes kl = kind_lanes(b.kind + p);
     const vd h = load(b.h + p);
     const int touching = lanes(h < SLURRY_LANES(contact_gap));
     const vi repels = h < SLURRY_LANES(rep_cut);
     const int live = n - p >= kW ? kAllLanes : (1 << (n - p)) - 1;  // pad lanes are not pairs
-    if (!touching) {
-      for (int l = 0; l < kW; ++l)
-        if (live >> l & 1) release_history(s.hist, b.q[p + l]);
-      if (!lanes(repels)) continue;  // f = 0 + F_lubrication: already there
-    }
+    for (int m = live & ~touching; m; m &= m - 1) release_history(s.hist, b.q[p + __builtin_ctz(m)]);
+    if (!touching && !lanes(repels)) continue;  // f = 0 + F_lubrication: already there
     vd bx{}, by{}, bz{};
     if (touching) {
-      // Contact, Eqs. (26)-(31): the scalar evaluator per touching lane (it carries the
-      // history; rare in a suspension). T = (0 + T_contact) + T_lubrication straight away.
-      for (int l = 0; l < kW; ++l) {
-        if (!(live >> l & 1)) continue;
-        const int k = p + l;
-        const std::uint32_t q = b.q[k];
-        if (!(touching >> l & 1)) {
-          release_history(s.hist, q);
-          continue;
-        }
-        const std::uint32_t kd = b.kind[k];
-        const PairConstants& c = s.model->pair[kd >> 1][kd & 1];
-        const std::uint32_t ir = b.i[k], is = b.j[k];
-        Vec3 shear{s.hist.sx[q], s.hist.sy[q], s.hist.sz[q]};
-        const ContactForce cf = contact_force(c, Vec3{b.kx[k], b.ky[k], b.kz[k]}, b.h[k], radius[ir], radius[is],
-                                              Vec3{b.vx[k], b.vy[k], b.vz[k]}, Vec3{pwx[ir], pwy[ir], pwz[ir]},
-                                              Vec3{pwx[is], pwy[is], pwz[is]}, shear, s.dt);
-        s.hist.sx[q] = shear.x;
-        s.hist.sy[q] = shear.y;
-        s.hist.sz[q] = shear.z;
+      // Contact, Eqs. (26)-(31) (contact_lanes); T = (0 + T_contact) + T_lubrication straight
+      // away; the touching pairs' springs back into the history.
+      const ContactLanes c = contact_lanes(b, s, p, kl);
+      const vi on = h < SLURRY_LANES(contact_gap);
+      bx = keep(0.0 + c.fx, on);
+      by = keep(0.0 + c.fy, on);
+      bz = keep(0.0 + c.fz, on);
+      const auto add_torque = [&](double* t, vd v) { store(t + p, on ? (0.0 + v) + load(t + p) : load(t + p)); };
+      add_torque(b.tr_x, c.trx);
+      add_torque(b.tr_y, c.tr_y);
+      add_torque(b.tr_z, c.trz);
+      add_torque(b.ts_x, c.tsx);
+      add_torque(b.ts_y, c.tsy);
+      add_torque(b.ts_z, c.tsz);
+      for (int m = live & touching; m; m &= m - 1) {
+        const int l = __builtin_ctz(m);
+        const std::uint32_t q = b.q[p + l];
+        s.hist.sx[q] = c.sx[l];
+        s.hist.sy[q] = c.sy[l];
+        s.hist.sz[q] = c.sz[l];
         s.hist.touching[q] = 1;
-        bx[l] = 0.0 + cf.force_r.x;
-        by[l] = 0.0 + cf.force_r.y;
-        bz[l] = 0.0 + cf.force_r.z;
-        b.tr_x[k] = (0.0 + cf.torque_r.x) + b.tr_x[k];
-        b.tr_y[k] = (0.0 + cf.torque_r.y) + b.tr_y[k];
-        b.tr_z[k] = (0.0 + cf.torque_r.z) + b.tr_z[k];
-        b.ts_x[k] = (0.0 + cf.torque_s.x) + b.ts_x[k];
-        b.ts_y[k] = (0.0 + cf.torque_s.y) + b.ts_y[k];
-        b.ts_z[k] = (0.0 + cf.torque_s.z) + b.ts_z[k];
       }
     }
     if (lanes(repels)) {

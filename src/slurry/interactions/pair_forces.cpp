@@ -90,7 +90,7 @@ inline bool prefetch_pays(std::size_t rows) { return rows > 32768; }
 // gather (SSE2) or one permutation of the array (AVX2). A pair without repulsion or lubrication
 // gets the cut-off -inf, so that the cut-off test (h < cut) is also the switch.
 struct KindTable {
-  alignas(32) double contact_gap[4];
+  alignas(32) double contact_gap[4], k_n[4], gamma_n[4], k_t[4], friction[4];
   alignas(32) double rep_cut[4], rep_delta[4], rep_inv_debye[4], rep_F0[4];
   alignas(32) double lub_cut[4], inner[4], xi_per_gap[4], normal_inv_h[4], normal_log[4], tangential[4];
   alignas(32) double coupling_rr[4], coupling_rs[4], rotation_rr[4], rotation_rs[4], rotation_ss[4];
@@ -105,6 +105,10 @@ inline KindTable kind_table(const InteractionModel& model) {
       const PairConstants& c = model.pair[r][s];
       const LubricationPairConstants& l = c.lub_pair;
       t.contact_gap[k] = c.contact_gap;
+      t.k_n[k] = c.k_n;
+      t.gamma_n[k] = c.gamma_n;
+      t.k_t[k] = c.k_t;
+      t.friction[k] = c.friction;
       t.rep_cut[k] = c.repulsion ? c.rep.h_cut : kNever;
       t.rep_delta[k] = c.rep.delta;
       t.rep_inv_debye[k] = c.rep.inv_debye_length;
