@@ -43,7 +43,7 @@ State run(const Case& c, const Packing& pk, int steps, bool sample_every_step) {
   return out;
 }
 
-// Every packed width this CPU has (2: SSE2; 4: AVX2) against the one loop.
+// Every packed width this CPU has (2: SSE2; 4: AVX2; 8: AVX-512) against the one loop.
 void check_packed_equals_one_loop(const Case& c, int threads) {
   const int before = omp_get_max_threads(), lanes_before = packed_pair_lanes();
   omp_set_num_threads(threads);
@@ -54,7 +54,7 @@ void check_packed_equals_one_loop(const Case& c, int threads) {
   for (Vec3& x : pk.position) x = {0.99 * x.x, 0.99 * x.y, 0.5 * c.domain.size.z + 0.99 * (x.z - 0.5 * c.domain.size.z)};
   constexpr int kSteps = 30;
   const State one_loop = run(c, pk, kSteps, true);
-  for (int lanes : {2, 4}) {
+  for (int lanes : {2, 4, 8}) {
     if (!packed_pair_lanes_available(lanes)) {
       std::printf("[ note     ] %d lanes: not on this CPU\n", lanes);
       continue;
@@ -115,7 +115,7 @@ TEST(PackedPairPass, TwoThreadsBitIdenticalToOneLoop) {
 // Bad values of the width switch are refused with the allowed ones named.
 TEST(PackedPairPass, LaneWidthSwitchRefusesOtherWidths) {
   EXPECT_THROW(set_packed_pair_lanes(3), InputError);
-  EXPECT_THROW(set_packed_pair_lanes(8), InputError);
+  EXPECT_THROW(set_packed_pair_lanes(16), InputError);
   if (!packed_pair_lanes_available(4)) {
     EXPECT_THROW(set_packed_pair_lanes(4), InputError);
   }

@@ -65,6 +65,11 @@ struct LaneInts<4> {
   typedef std::uint64_t U __attribute__((vector_size(32)));
   typedef std::int64_t I __attribute__((vector_size(32)));
 };
+template <>
+struct LaneInts<8> {
+  typedef std::uint64_t U __attribute__((vector_size(64)));
+  typedef std::int64_t I __attribute__((vector_size(64)));
+};
 
 // log: x = 2^k m, m in [sqrt(1/2), sqrt(2)), f = m - 1 (exact), s = f / (2 + f);
 // ln(1 + f) = f - f^2/2 + s (f^2/2 + R(s^2)), R the minimax polynomial of fdlibm's e_log.c.

@@ -3,12 +3,13 @@
 //
 // Included by pair_forces.cpp once per register width, each time inside a namespace that defines
 // the lane vocabulary below (no include guard on purpose): kW = 2 with SSE2, which every x86-64
-// CPU has, and kW = 4 under `#pragma GCC target("avx2")`, chosen at run time where the CPU has it
-// (docs/performance.md, "Issue 7, seventh pass"). Every lane does the one-loop pass's operations in
-// the same order at either width (core/simd2.hpp: addpd/vaddpd, mulpd/vmulpd, divpd/vdivpd,
-// sqrtpd/vsqrtpd are the scalar operations lane by lane; AVX2 without FMA has no fused
-// multiply-add to contract into), so the forces are the same bits at both widths and in the one
-// loop.
+// CPU has, kW = 4 under `#pragma GCC target("avx2")` and kW = 8 under target("avx512f,avx512dq"),
+// the widest the CPU has chosen at run time (packed_pair_lanes; docs/performance.md, "Issue 7,
+// seventh pass"). Every lane does the one-loop pass's operations in the same order at every width
+// (core/simd2.hpp: addpd/vaddpd, mulpd/vmulpd, divpd/vdivpd, sqrtpd/vsqrtpd are the scalar
+// operations lane by lane; pair_forces.cpp is built with -ffp-contract=off, so no fused
+// multiply-add is formed where AVX-512F or -march=native has them), so the forces are the same
+// bits at every width and in the one loop.
 //
 // The vocabulary: vd (kW doubles), vi (kW lane masks, all ones or zero), kW, kAllLanes; load /
 // store (kW doubles, 8 * kW-byte aligned); gather(a, idx) = {a[idx[0]], ..., a[idx[kW-1]]};

@@ -131,13 +131,13 @@ inline KindTable kind_table(const InteractionModel& model) {
 // The pairs in reach of a block of rows, structure of arrays (one pad lane for an odd count).
 constexpr int kBlockPairs = 64;
 struct PairBlock {
-  static constexpr int kCap = kBlockPairs + 3;  // up to three pad lanes (four lanes per register)
-  alignas(32) double dx[kCap], dy[kCap], dz[kCap], dist2[kCap], zs[kCap];
-  alignas(32) double kx[kCap], ky[kCap], kz[kCap], vx[kCap], vy[kCap], vz[kCap];
-  alignas(32) double h[kCap], hr[kCap], log_term[kCap];
-  alignas(32) double f_x[kCap], f_y[kCap], f_z[kCap];
-  alignas(32) double tr_x[kCap], tr_y[kCap], tr_z[kCap];
-  alignas(32) double ts_x[kCap], ts_y[kCap], ts_z[kCap];
+  static constexpr int kCap = kBlockPairs + 7;  // up to seven pad lanes (eight lanes per register)
+  alignas(64) double dx[kCap], dy[kCap], dz[kCap], dist2[kCap], zs[kCap];
+  alignas(64) double kx[kCap], ky[kCap], kz[kCap], vx[kCap], vy[kCap], vz[kCap];
+  alignas(64) double h[kCap], hr[kCap], log_term[kCap];
+  alignas(64) double f_x[kCap], f_y[kCap], f_z[kCap];
+  alignas(64) double tr_x[kCap], tr_y[kCap], tr_z[kCap];
+  alignas(64) double ts_x[kCap], ts_y[kCap], ts_z[kCap];
   std::uint32_t q[kCap], i[kCap], j[kCap], kind[kCap];
   std::uint32_t row_i[kBlockPairs], row_end[kBlockPairs];  // rows complete in this block
   int count = 0, rows = 0;
@@ -229,6 +229,44 @@ inline vd kinds(const double* table, KindLanes k) {
 #include "slurry/interactions/packed_block.inc"
 }  // namespace lanes4
 #pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC diagnostic push
+// GCC 12's AVX-512 intrinsics start their results from _mm512_undefined_*(), which
+// -Wmaybe-uninitialized reports wherever they are inlined.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC target("avx512f,avx512dq")  // AVX-512F has fused multiply-adds: this file is built
+                                        // with -ffp-contract=off (CMakeLists.txt), so none is formed
+namespace lanes8 {
+constexpr int kW = 8, kAllLanes = 255;
+typedef double vd __attribute__((vector_size(64)));
+typedef std::int64_t vi __attribute__((vector_size(64)));
+inline vd load(const double* p) { return _mm512_load_pd(p); }  // p 64-byte aligned
+inline void store(double* p, vd v) { _mm512_store_pd(p, v); }
+inline vd keep(vd x, vi m) { return (vd)((vi)x & m); }
+inline int lanes(vi m) { return _mm512_movepi64_mask((__m512i)m); }
+inline vd sqrt_lanes(vd x) { return _mm512_sqrt_pd(x); }
+// Eight scalar loads and inserts: faster here than vgatherdpd (suspension-le 7.2-8.2e6 against
+// 6.9-7.5e6 particle-steps/s, alternated on one CPU).
+inline vd gather(const double* __restrict a, const std::uint32_t* idx) {
+  return vd{a[idx[0]], a[idx[1]], a[idx[2]], a[idx[3]], a[idx[4]], a[idx[5]], a[idx[6]], a[idx[7]]};
+}
+inline vd gather_member(const Vec3* a, const std::uint32_t* idx, double Vec3::*m) {
+  return vd{a[idx[0]].*m, a[idx[1]].*m, a[idx[2]].*m, a[idx[3]].*m,
+            a[idx[4]].*m, a[idx[5]].*m, a[idx[6]].*m, a[idx[7]].*m};
+}
+// The lanes' kinds as 64-bit indices into a table's four doubles (vpermpd).
+using KindLanes = __m512i;
+inline KindLanes kind_lanes(const std::uint32_t* kind) {
+  return _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(kind)));
+}
+inline vd kinds(const double* table, KindLanes k) {
+  return _mm512_permutexvar_pd(k, _mm512_zextpd256_pd512(_mm256_load_pd(table)));
+}
+#include "slurry/interactions/packed_block.inc"
+}  // namespace lanes8
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
 #endif
 
 // Stage 5: the block's forces into the particles, in the one-loop pass's order. (Local
@@ -278,7 +316,8 @@ inline void scatter_block(PairBlock& b, const PackedPass& s) {
 __attribute__((noinline)) void flush_block(PairBlock& b, const PackedPass& s) {
   if (b.count == 0) return;
 #if SLURRY_PACKED_AVX2
-  if (s.lanes == 4) lanes4::evaluate_block(b, s);
+  if (s.lanes == 8) lanes8::evaluate_block(b, s);
+  else if (s.lanes == 4) lanes4::evaluate_block(b, s);
   else lanes2::evaluate_block(b, s);
 #else
   lanes2::evaluate_block(b, s);
@@ -759,16 +798,25 @@ bool cpu_has_avx2() {
   return false;
 #endif
 }
+bool cpu_has_avx512() {
+#if SLURRY_PACKED_AVX2
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+#else
+  return false;
+#endif
+}
 int lanes_from_environment() {
   const char* e = std::getenv("SLURRY_SIMD");
   const std::string v = e ? e : "auto";
-  if (v == "auto" || v.empty()) return cpu_has_avx2() ? 4 : 2;
+  if (v == "auto" || v.empty()) return cpu_has_avx512() ? 8 : cpu_has_avx2() ? 4 : 2;  // the widest
   if (v == "sse2") return 2;
-  if (v == "avx2") {
-    if (!cpu_has_avx2()) throw InputError("SLURRY_SIMD", v, "this CPU (or build) has no AVX2: use sse2 or auto");
-    return 4;
+  if (v == "avx2" || v == "avx512") {
+    const bool four = v == "avx2";
+    if (!(four ? cpu_has_avx2() : cpu_has_avx512()))
+      throw InputError("SLURRY_SIMD", v, "this CPU (or build) does not have it: use sse2, avx2 or auto");
+    return four ? 4 : 8;
   }
-  throw InputError("SLURRY_SIMD", v, "one of auto (AVX2 where the CPU has it), avx2, sse2");
+  throw InputError("SLURRY_SIMD", v, "one of auto (the widest this CPU has), avx512, avx2, sse2");
 }
 int g_packed_lanes = 0;  // 0: not chosen yet
 }  // namespace
@@ -779,12 +827,15 @@ int packed_pair_lanes() {
 }
 
 void set_packed_pair_lanes(int lanes) {
-  if (lanes != 2 && lanes != 4) throw InputError("packed pair lanes", std::to_string(lanes), "2 or 4");
-  if (lanes == 4 && !cpu_has_avx2()) throw InputError("packed pair lanes", "4", "needs AVX2, which this CPU (or build) lacks");
+  if (!packed_pair_lanes_available(lanes))
+    throw InputError("packed pair lanes", std::to_string(lanes),
+                     "2, or 4 where the CPU has AVX2, or 8 where it has AVX-512F and DQ");
   g_packed_lanes = lanes;
 }
 
-bool packed_pair_lanes_available(int lanes) { return lanes == 2 || (lanes == 4 && cpu_has_avx2()); }
+bool packed_pair_lanes_available(int lanes) {
+  return lanes == 2 || (lanes == 4 && cpu_has_avx2()) || (lanes == 8 && cpu_has_avx512());
+}
 
 void wall_candidates(const ParticleSet& p, const InteractionModel& model, const Box& box, double skin,
                      std::vector<std::uint32_t>& out) {

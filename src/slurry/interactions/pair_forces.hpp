@@ -62,11 +62,11 @@ void add_wall_forces_rows(ParticleSet& p, const InteractionModel& model, const B
                           const std::vector<std::uint32_t>& candidates, std::size_t row_lo, std::size_t row_hi);
 
 // The packed pair pass's register width (the steps without stress tallies on lubricated or
-// repulsive systems): 4 pairs per register where the CPU has AVX2, else 2 (SSE2). Chosen once,
-// from the environment variable SLURRY_SIMD = auto (default) | avx2 | sse2; a value it does not
-// know, or avx2 on a CPU without it, is an InputError. Both widths give the same bits
-// (tests/unit/test_packed_pairs.cpp). set_packed_pair_lanes (2 or 4) is for tests and benchmarks;
-// call it outside parallel regions.
+// repulsive systems): 8 pairs per register where the CPU has AVX-512 (F and DQ), else 4 where it
+// has AVX2, else 2 (SSE2). Chosen once, from the environment variable SLURRY_SIMD = auto
+// (default) | avx512 | avx2 | sse2; a value it does not know, or a width the CPU lacks, is an
+// InputError. Every width gives the same bits (tests/unit/test_packed_pairs.cpp).
+// set_packed_pair_lanes (2, 4 or 8) is for tests and benchmarks; call it outside parallel regions.
 int packed_pair_lanes();
 void set_packed_pair_lanes(int lanes);
 bool packed_pair_lanes_available(int lanes);
