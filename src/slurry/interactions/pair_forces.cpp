@@ -233,8 +233,9 @@ inline vd kinds(const double* table, KindLanes k) {
 #pragma GCC push_options
 #pragma GCC diagnostic push
 // GCC 12's AVX-512 intrinsics start their results from _mm512_undefined_*(), which
-// -Wmaybe-uninitialized reports wherever they are inlined.
+// -Wmaybe-uninitialized (and at -O1 -Wuninitialized) reports wherever they are inlined.
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC target("avx512f,avx512dq")  // AVX-512F has fused multiply-adds: this file is built
                                         // with -ffp-contract=off (CMakeLists.txt), so none is formed
 namespace lanes8 {
