@@ -20,6 +20,7 @@
 #include "slurry/app/commands.hpp"
 #include "slurry/core/comm.hpp"
 #include "slurry/core/error.hpp"
+#include "slurry/interactions/pair_forces.hpp"
 #include "slurry/sim/simulation.hpp"
 
 namespace slurry {
@@ -199,6 +200,7 @@ nlohmann::json to_json(const BenchResult& r) {
   }
   j["n_particles"] = r.n_particles;
   j["threads"] = r.threads;
+  j["pair_lanes"] = packed_pair_lanes();  // the packed pair kernel's width (SLURRY_SIMD)
   j["ranks"] = r.ranks;
   j["steps"] = r.steps;
   j["pre_steps"] = r.pre_steps;
@@ -323,9 +325,10 @@ void add_bench_command(CLI::App& app) {
       return;
     }
     if (!o->json)
-      std::cout << fmt::format("slurry bench: {}{} thread(s) of {} cores{}\n\n",
+      std::cout << fmt::format("slurry bench: {}{} thread(s) of {} cores{}; pair kernel {} lanes ({})\n\n",
                                comm.distributed() ? fmt::format("{} MPI ranks x ", comm.size()) : "", omp_get_max_threads(),
-                               omp_get_num_procs(), o->quick ? ", quick schedules" : "");
+                               omp_get_num_procs(), o->quick ? ", quick schedules" : "", packed_pair_lanes(),
+                               packed_pair_lanes() == 8 ? "AVX-512" : packed_pair_lanes() == 4 ? "AVX2" : "SSE2");
     auto list = nlohmann::json::array();
     for (const auto& s : systems) {
       if (s.available && comm.root()) std::cerr << "bench: " << s.name << " ...\n";

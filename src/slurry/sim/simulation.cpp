@@ -80,7 +80,9 @@ Packing Simulation::make_packing(const Case& c) {
 }
 
 Simulation::Simulation(const Case& c, const Packing& packing, const Comm& comm) : case_(c), comm_(&comm) {
-
+  // The pair kernel's width (SLURRY_SIMD) is chosen here, outside any parallel region: a bad
+  // value is an InputError before the first step, not an exception inside the pair pass's team.
+  packed_pair_lanes();
   model_ = make_interaction_model(c);
   shear_rate_ = c.nominal_shear_rate();
   wall_velocity_ = c.top_wall_velocity();
