@@ -63,26 +63,14 @@ void check_packed_equals_one_loop(const Case& c, int threads) {
     set_packed_pair_lanes(lanes);
     const State packed = run(c, pk, kSteps, false);
     ASSERT_GT(packed.contacts, 0.05);
-#if defined(__FMA__)
-    // -march=native with FMA: the compiler may contract the scalar and the packed expressions into
-    // fused multiply-adds differently, so the two agree to round-off only.
-    const auto near = [](const std::vector<double>& a, const std::vector<double>& b) {
-      ASSERT_EQ(a.size(), b.size());
-      double m = 0, d = 0;
-      for (std::size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i])), d = std::max(d, std::abs(a[i] - b[i]));
-      EXPECT_LE(d, 1e-9 * m);
-    };
-    near(packed.x, one_loop.x);
-    near(packed.f, one_loop.f);
-    near(packed.t, one_loop.t);
-#else
+    // Also with -march=native: pair_forces.cpp is built with -ffp-contract=off, so no width
+    // forms a fused multiply-add the one loop does not have.
     EXPECT_EQ(packed.x, one_loop.x);
     EXPECT_EQ(packed.v, one_loop.v);
     EXPECT_EQ(packed.w, one_loop.w);
     EXPECT_EQ(packed.f, one_loop.f);
     EXPECT_EQ(packed.t, one_loop.t);
     EXPECT_EQ(packed.contacts, one_loop.contacts);
-#endif
   }
   set_packed_pair_lanes(lanes_before);
   omp_set_num_threads(before);

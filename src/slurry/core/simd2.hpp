@@ -1,14 +1,15 @@
 #pragma once
 // Two doubles per register (GCC/Clang vector extensions; SSE2 on x86-64, which every x86-64 CPU
-// has): the packed pair kernel evaluates two pairs at a time (interactions/pair_forces.cpp,
-// docs/performance.md "Issue 7, fourth pass").
+// has): the packed pair kernel's narrowest width (interactions/pair_forces.cpp, namespace lanes2;
+// the AVX2 and AVX-512 widths define their helpers there; docs/performance.md "Issue 7, fourth
+// pass" and "seventh pass").
 //
 // Why this is bit-identical to the scalar code: each lane of `a + b`, `a * b`, `a / b` and
 // `sqrt2(a)` is the same IEEE-754 double operation, correctly rounded, as the scalar one (addpd,
-// mulpd, divpd, sqrtpd against addsd, mulsd, divsd, sqrtsd). As long as the packed code writes the
-// same expression tree as the scalar code (no reassociation, no fused multiply-add that the other
-// does not have), every lane gets the scalar result bit for bit. (With -march=native and FMA the
-// compiler may contract the two versions differently: then they agree to round-off only.)
+// mulpd, divpd, sqrtpd against addsd, mulsd, divsd, sqrtsd; likewise their VEX and EVEX forms). As
+// long as the packed code writes the same expression tree as the scalar code (no reassociation,
+// no fused multiply-add: pair_forces.cpp is built with -ffp-contract=off), every lane gets the
+// scalar result bit for bit.
 #include <cstdint>
 #include <cstring>
 

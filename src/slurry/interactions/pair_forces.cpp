@@ -54,30 +54,27 @@ inline void release_history(const PairHistory& hist, std::uint32_t q) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The packed pass: two pairs at a time (docs/performance.md, "Issue 7, fourth pass").
+// The packed pass: 2, 4 or 8 pairs at a time (docs/performance.md, "Issue 7, fourth pass" and
+// "seventh pass").
 //
 // The one-loop pass below evaluates each pair in reach as soon as it is screened. For the
 // lubricated, repulsive systems nearly every pair in reach needs Eqs. (15)-(16) and (35), a few
-// hundred scalar operations with far more live doubles than the 16 SSE registers, and a libm
-// log call that (x86-64 ABI: no SSE register survives a call) spills the loop's state around
-// it. The packed pass splits the work of a block of rows into stages:
+// hundred scalar operations with far more live doubles than the 16 SSE registers. The packed pass
+// splits the work of a block of rows into stages:
 //   1. screen the listed pairs, collecting the ones in reach (with d, |d|^2 and the image) into
 //      a PairBlock;
-//   2. packed, two pairs per register: k = d/|d|, the gap h, the regularised gap hr and v_rel;
-//   3. scalar: ln(1/xi) of each lubricated pair (libm's log, in a loop with nothing else live);
-//   4. packed: (4a) lubrication (Eqs. 15-16), then (4b) contact (per lane, only where a lane
-//      touches: it is rare and carries the history) and repulsion (Eq. 35, exp_lanes), each
-//      added to the pair's force where its lane's cut-off test holds, in the one loop's order;
+//   2-4. packed, kW pairs per register (interactions/packed_block.inc, at the widest width the CPU
+//      has): k = d/|d|, the gap h, the regularised gap hr and v_rel; ln(1/xi) (log_lanes); (4a)
+//      lubrication (Eqs. 15-16), then (4b) contact (Eqs. 26-31, contact_lanes, the history of the
+//      touching lanes gathered and written back) and repulsion (Eq. 35, exp_lanes), each added to
+//      the pair's force where its lane's cut-off test holds, in the one loop's order;
 //   5. scalar: the forces are summed into the particles in the original pair order, with each
 //      row's sum added at the row's end, as the one-loop pass does.
-// Every lane does the one-loop pass's operations in the same order (core/simd2.hpp), and a
-// contribution a lane does not have is added as +0.0, which leaves a sum unchanged: the sums
-// start at +0.0 and a sum of doubles is -0.0 only if both terms are. So the forces, and with
-// them the trajectories, are bit-identical to the one-loop pass (which the sampling steps, with
-// their stress tallies, still use).
-
-using simd2::v2d;
-using simd2::v2i;
+// Every lane does the one-loop pass's operations in the same order (core/simd2.hpp; this file is
+// built with -ffp-contract=off), and a contribution a lane does not have is added as +0.0, which
+// leaves a sum unchanged: the sums start at +0.0 and a sum of doubles is -0.0 only if both terms
+// are. So the forces, and with them the trajectories, are bit-identical to the one-loop pass (which
+// the sampling steps, with their stress tallies, still use) at every width.
 
 // The one-loop pass's software prefetch of the partners' positions pays once the positions
 // outgrow a core's L2 cache (docs/performance.md, "Linear cost and memory": 10-30% of the pair
