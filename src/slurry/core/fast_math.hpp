@@ -123,31 +123,38 @@ inline double exp(double x) {
   return scale + scale * p;
 }
 
-// exp() of the lanes of a GCC vector of doubles (two for SSE2, four for the AVX2 kernel) for the
-// packed pair kernel: the same operations in the same order, lane by lane, so each lane is bit-
+// exp() of the lanes of a GCC vector of doubles (two for SSE2, four for AVX2, eight for AVX-512)
+// for the packed pair kernel: the same operations in the same order, lane by lane, so each lane is bit-
 // identical to exp() (tests/unit/test_repulsion.cpp). If a lane is outside the fast path, every
 // lane goes through exp(). Always inlined, so that it is compiled for its caller's instruction set
-// (interactions/packed_block.inc under the AVX2 target).
+// (interactions/packed_block.inc under the AVX2 or AVX-512 target).
 //
 // (-Wpsabi: a four-lane V is passed in a YMM register only where AVX is on, which changes the ABI
 // of an out-of-line copy; there is none, the function is always inlined.)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wpsabi"
+namespace detail {
+// The lanes' shared way off the fast path: unless every lane of `fast` is set, out = scalar(x)
+// lane by lane and true (the caller returns it).
+template <class I, class V, class F>
+[[gnu::always_inline]] inline bool scalar_unless_all(I fast, V x, F scalar, V& out) {
+  constexpr int kW = sizeof(V) / sizeof(double);
+  std::int64_t all = -1;
+  for (int l = 0; l < kW; ++l) all &= fast[l];
+  if (all) return false;
+  for (int l = 0; l < kW; ++l) out[l] = scalar(x[l]);
+  return true;
+}
+}  // namespace detail
+
 template <class V>
 [[gnu::always_inline]] inline V exp_lanes(V x) {
   using namespace detail;
   constexpr int kW = sizeof(V) / sizeof(double);
   using U = typename LaneInts<kW>::U;
-  using I = typename LaneInts<kW>::I;
   const V ax = (V)((U)x & 0x7fffffffffffffffull);  // |x|: the sign bit cleared
-  const I fast = ax <= 700.0;                       // NaN compares false
-  std::int64_t all = -1;
-  for (int l = 0; l < kW; ++l) all &= fast[l];
-  if (!all) {
-    V e;
-    for (int l = 0; l < kW; ++l) e[l] = exp(x[l]);
-    return e;
-  }
+  V slow;
+  if (detail::scalar_unless_all(ax <= 700.0, x, [](double v) { return exp(v); }, slow)) return slow;  // NaN: false
   const V kd_shifted = x * kInvLn2N + kShift;
   const U ki = (U)kd_shifted;
   const V kd = kd_shifted - kShift;
@@ -169,13 +176,8 @@ template <class V>
   using U = typename LaneInts<kW>::U;
   using I = typename LaneInts<kW>::I;
   const I fast = (x >= kMinNormal) & (x <= std::numeric_limits<double>::max());  // NaN compares false
-  std::int64_t all = -1;
-  for (int l = 0; l < kW; ++l) all &= fast[l];
-  if (!all) {
-    V e;
-    for (int l = 0; l < kW; ++l) e[l] = log(x[l]);
-    return e;
-  }
+  V slow;
+  if (detail::scalar_unless_all(fast, x, [](double v) { return log(v); }, slow)) return slow;
   const U u = (U)x;
   const U kb = (u - kSqrtHalfBits + kBias) >> 52;
   const V m = (V)(u - ((kb << 52) - kBias));

@@ -32,11 +32,8 @@ inline v2d load(const double* p) {  // p 16-byte aligned
 }
 inline void store(double* p, v2d v) { std::memcpy(p, &v, sizeof v); }
 
-// {a[i0], a[i1]}: one scalar load and one load into the upper half (movsd + movhpd).
-template <class T, class I>
-inline v2d gather(const T* a, I i0, I i1) {
-  return v2d{static_cast<double>(a[i0]), static_cast<double>(a[i1])};
-}
+// {a[idx[0]], a[idx[1]]}: one scalar load and one load into the upper half (movsd + movhpd).
+inline v2d gather(const double* __restrict a, const std::uint32_t* idx) { return v2d{a[idx[0]], a[idx[1]]}; }
 
 // x where the mask is set, +0.0 elsewhere.
 inline v2d keep(v2d x, v2i m) { return (v2d)((v2i)x & m); }

@@ -177,12 +177,12 @@ namespace lanes2 {
 constexpr int kW = 2, kAllLanes = 3;
 using vd = simd2::v2d;
 using vi = simd2::v2i;
+using simd2::gather;
 using simd2::keep;
 using simd2::lanes;
 using simd2::load;
 using simd2::store;
 inline vd sqrt_lanes(vd x) { return simd2::sqrt2(x); }
-inline vd gather(const double* __restrict a, const std::uint32_t* idx) { return vd{a[idx[0]], a[idx[1]]}; }
 inline vd gather_member(const Vec3* a, const std::uint32_t* idx, double Vec3::*m) {
   return vd{a[idx[0]].*m, a[idx[1]].*m};
 }
