@@ -495,6 +495,62 @@ TEST(CouplingExchange, ReSortingParticlesBetweenCouplingsChangesNothing) {
   EXPECT_LT(norm(ca.last_exchange().particle_drag - cb.last_exchange().particle_drag), 1e-15 * norm(ta));
 }
 
+TEST(DividedVoidFraction, SlackPerAxisKeepsTheSharesAndTheFusedCallGivesItExactly) {
+  // divided_shares(..., slack) finds the slack per axis from the cells it finds anyway; it must
+  // equal divided_shares_slack to the bit, and any move with |d_e| < slack_e along every axis
+  // must leave the shares unchanged (same cells, same order, same fractions). Random particles,
+  // small and larger than a cell, across periodic faces, on faces, touching and beyond the walls.
+  const FluidGrid g({60e-6, 45e-6, 90e-6}, {3, 3, 4});
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> ux(-70e-6, 130e-6), uy(-50e-6, 100e-6), uz(-5e-6, 95e-6), u1(-1.0, 1.0);
+  const double radii[] = {2e-6, 7e-6, 14e-6, 25e-6};
+  auto same = [](const std::vector<CellShare>& a, const std::vector<CellShare>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t m = 0; m < a.size(); ++m)
+      if (a[m].cell != b[m].cell || a[m].fraction != b[m].fraction) return false;
+    return true;
+  };
+  int positive = 0, moves = 0;
+  double largest_axis_gain = 0;  // slack_e over the smallest of the three
+  for (int t = 0; t < 4000; ++t) {
+    const double R = radii[t % 4];
+    Vec3 x{ux(rng), uy(rng), uz(rng)};
+    if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
+    if (t % 11 == 0) x.z = 0.0;
+    if (t % 13 == 0) x.z = 90e-6;
+    std::vector<CellShare> plain, fused;
+    Vec3 slack{-1, -1, -1};
+    divided_shares(g, x, R, plain);
+    divided_shares(g, x, R, fused, slack);
+    ASSERT_TRUE(same(plain, fused)) << t;
+    const Vec3 ref = divided_shares_slack(g, x, R);
+    ASSERT_EQ(slack.x, ref.x) << t;
+    ASSERT_EQ(slack.y, ref.y) << t;
+    ASSERT_EQ(slack.z, ref.z) << t;
+    ASSERT_GE(std::min({slack.x, slack.y, slack.z}), 0.0) << t;
+    if (!(x.z >= 0.0 && x.z <= g.length(2))) {
+      EXPECT_EQ(slack.x + slack.y + slack.z, 0.0) << t;  // beyond a wall: no bound kept
+      continue;
+    }
+    if (std::min({slack.x, slack.y, slack.z}) > 0) ++positive;
+    const double smallest = std::min({slack.x, slack.y, slack.z});
+    if (smallest > 0) largest_axis_gain = std::max(largest_axis_gain, std::max({slack.x, slack.y, slack.z}) / smallest);
+    for (int k = 0; k < 8; ++k) {  // moves inside the box of the slacks, some to its corners
+      const double f = k < 4 ? 0.999999 : 1.0;
+      const Vec3 d{f * slack.x * (k % 2 ? 1.0 : -1.0) * (k < 4 ? 1.0 : std::abs(u1(rng))),
+                   f * slack.y * (k % 4 < 2 ? 1.0 : -1.0) * (k < 4 ? 1.0 : std::abs(u1(rng))),
+                   f * slack.z * u1(rng)};
+      std::vector<CellShare> moved;
+      divided_shares(g, x + d, R, moved);
+      ASSERT_TRUE(same(plain, moved)) << t << " move " << k;
+      ++moves;
+    }
+  }
+  EXPECT_GT(positive, 2000);  // most particles keep a bound (2,622 of 4,000 here): the test moves them
+  EXPECT_GT(largest_axis_gain, 10.0);  // per axis, not one bound for all three
+  EXPECT_GT(moves, 20000);
+}
+
 TEST(CouplingExchange, SharesKeptBetweenCouplingsEqualRecomputedShares) {
   // to_fluid keeps a particle's shares while it cannot have moved a point across a face
   // (divided_shares_slack); they must equal the shares computed afresh, coupling after coupling,
@@ -632,7 +688,7 @@ TEST(CouplingBuoyancy, HydrostaticFluidGivesArchimedesEverywhereIncludingWallCel
   double worst = 0;
   for (std::size_t r = 0; r < p.size(); ++r) {
     const Vec3 expected{0, 0, 1e3 * 9.81 * sphere_volume(p.radius[r])};  // -V_p grad p, grad p = rho g
-    worst = std::max(worst, norm(c.particle_buoyancy()[r] - expected) / norm(expected));
+    worst = std::max(worst, norm(c.particle_buoyancy(r) - expected) / norm(expected));
   }
   EXPECT_LT(worst, 1e-9);
 }

@@ -156,7 +156,7 @@ TEST(CouplingCouette, NeutrallyBuoyantSphereMovesWithTheFluidAndSpinsAtHalfTheSh
   std::printf("[couette] slip u_r - u_e = (%.3e, %.3e, %.3e) m/s; tau_p du_e/dt = %.3e, F_b,x/beta = %.3e m/s; "
               "|omega_r - omega_e| = %.3e 1/s\n",
               (u - ue).x, (u - ue).y, (u - ue).z, tau_p * due_dt,
-              coupling.particle_buoyancy()[0].x / coupling.particle_drag_coefficient()[0],
+              coupling.particle_buoyancy(0).x / coupling.particle_drag_coefficient()[0],
               norm(p.angular_velocity(0) - we));
   EXPECT_LT(norm(u - ue), 1e-5 * ideal);
   EXPECT_LT(std::abs(u.x - ideal), 1e-3 * ideal);  // the particle barely disturbs the flow

@@ -26,6 +26,10 @@ void permute(std::vector<T>& v, const std::vector<std::size_t>& from) {
   v.swap(out);
 }
 
+void permute3(std::array<std::vector<double>, 3>& v, const std::vector<std::size_t>& from) {
+  for (std::vector<double>& c : v) permute(c, from);
+}
+
 void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from) {
   if (s.particles() != from.size()) return;
   ParticleCellShares out;
@@ -89,7 +93,6 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
   const std::size_t n = p.owned();
   if (ids_.size() != n) return;  // a new set: nothing to carry over (checked by the callers)
   if (std::equal(ids_.begin(), ids_.end(), p.id.begin())) return;
-  hot_end();
   std::unordered_map<std::int64_t, std::size_t> row;
   row.reserve(n);
   for (std::size_t r = 0; r < n; ++r)
@@ -104,10 +107,10 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
     from[r] = it->second;
   }
   permute(beta_, from);
-  permute(drag_accumulated_, from);
-  permute(buoyancy_, from);
+  permute3(drag_sum_, from);
+  permute3(buoyancy_, from);
   permute(omega_fluid_, from);
-  permute(fluid_velocity_, from);
+  permute3(fluid_velocity_, from);
   permute(share_position_, from);
   permute(share_radius_, from);
   permute(share_slack_, from);
@@ -125,7 +128,6 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   const double vc = g.cell_volume();
   const bool distributed = comm_->distributed();
   follow_ids(p);
-  hot_end();
 
   // One pass over the particles for steps 1-3's per-cell sums (each sum still receives its terms
   // in particle order and share order, as in separate passes: the same bits).
@@ -136,7 +138,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   //    particle that moved less than its slack since its row was computed keeps its row (the
   //    same cells and fractions that recomputing would give).
   // 3 (sums). Solid momentum per cell, divided by the solid volume below.
-  const bool have_interval = steps_accumulated_ > 0 && drag_accumulated_.size() == n && shares_.particles() == n;
+  const bool have_interval = steps_accumulated_ > 0 && drag_sum_[0].size() == n && shares_.particles() == n;
   std::fill(drag_sum_cell_.begin(), drag_sum_cell_.end(), Vec3{});
   std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
   std::fill(u_p_.begin(), u_p_.end(), Vec3{});
@@ -148,8 +150,9 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     if (!known) {
       share_position_.assign(n, Vec3{});
       share_radius_.assign(n, -1.0);
-      share_slack_.assign(n, -1.0);
+      share_slack_.assign(n, Vec3{-1.0, -1.0, -1.0});
     }
+    const double* acc[3] = {drag_sum_[0].data(), drag_sum_[1].data(), drag_sum_[2].data()};
     ParticleCellShares& out = shares_scratch_;
     out.offset.resize(n + 1);
     out.share.clear();
@@ -160,22 +163,21 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     Vec3* dcell = drag_sum_cell_.data();
     for (std::size_t r = 0; r < n; ++r) {
       if (have_interval) {
-        const Vec3 f = drag_accumulated_[r] * inv;
+        const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
         particle_total += f;
         for (const CellShare& c : shares_.of(r)) dcell[c.cell] += c.fraction * f;
       }
       const Vec3 x = p.position(r);
       const double a = p.radius[r];
-      const Vec3 d = x - share_position_[r];
-      const double moved = std::max({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+      const Vec3 d = x - share_position_[r], slack = share_slack_[r];
       const std::size_t begin = out.share.size();
-      if (known && a == share_radius_[r] && moved < share_slack_[r]) {
+      if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
+          std::abs(d.z) < slack.z) {
         for (const CellShare& c : shares_.of(r)) out.share.push_back(c);  // rows of 1-8: no memmove call
       } else {
-        divided_shares(g, x, a, out.share);
+        divided_shares(g, x, a, out.share, share_slack_[r]);
         share_position_[r] = x;
         share_radius_[r] = a;
-        share_slack_[r] = divided_shares_slack(g, x, a);
       }
       const std::size_t end = out.share.size();
       out.offset[r + 1] = end;
@@ -356,58 +358,39 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   fluid.set_phase_fields(eps_, n_beta_, u_p_);
   fluid.set_body_force(body_force_);
 
-  // New interval.
+  // New interval. The sampled rows are written by the next sampling before they are read.
   ids_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
-  drag_accumulated_.assign(n, Vec3{});
+  for (int d = 0; d < 3; ++d) {
+    drag_sum_[d].assign(n, 0.0);
+    buoyancy_[d].resize(n);
+    fluid_velocity_[d].resize(n);
+  }
   steps_accumulated_ = 0;
-  buoyancy_.assign(n, Vec3{});
-  omega_fluid_.assign(n, Vec3{});
-  fluid_velocity_.assign(n, Vec3{});
+  omega_fluid_.resize(n);
   ready_ = true;
   sampled_ = false;
   rotation_sampled_ = false;
 }
 
-void FluidParticleCoupling::hot_begin() {
-  const std::size_t n = beta_.size();
-  for (int d = 0; d < 3; ++d) {
-    hot_ue_[d].resize(n);
-    hot_fb_[d].resize(n);
-    hot_acc_[d].resize(n);
-  }
-  for (std::size_t r = 0; r < n; ++r) {
-    hot_ue_[0][r] = fluid_velocity_[r].x;
-    hot_ue_[1][r] = fluid_velocity_[r].y;
-    hot_ue_[2][r] = fluid_velocity_[r].z;
-    hot_fb_[0][r] = buoyancy_[r].x;
-    hot_fb_[1][r] = buoyancy_[r].y;
-    hot_fb_[2][r] = buoyancy_[r].z;
-    hot_acc_[0][r] = drag_accumulated_[r].x;
-    hot_acc_[1][r] = drag_accumulated_[r].y;
-    hot_acc_[2][r] = drag_accumulated_[r].z;
-  }
-  hot_ = true;
-}
-
-void FluidParticleCoupling::hot_end() {
-  if (!hot_) return;
-  hot_ = false;
-  const std::size_t n = drag_accumulated_.size();
-  if (hot_acc_[0].size() != n) return;  // cannot happen: every resize of the rows ends the hot state first
-  for (std::size_t r = 0; r < n; ++r) drag_accumulated_[r] = {hot_acc_[0][r], hot_acc_[1][r], hot_acc_[2][r]};
-}
-
 void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver& fluid, bool rotation) {
   const std::size_t n = p.owned();
-  hot_end();  // the copies of u_e and the buoyancy are about to go stale
   effective_stress_divergence(fluid, div_stress_);
-  fluid_velocity_.resize(n);
+  for (int d = 0; d < 3; ++d) {
+    buoyancy_[d].resize(n);
+    fluid_velocity_[d].resize(n);
+  }
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t r = 0; r < n; ++r) {
     Vec3 d{};
     for (const CellShare& s : shares_.of(r)) d += s.fraction * div_stress_[s.cell];
-    buoyancy_[r] = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
-    fluid_velocity_[r] = fluid.velocity_at(p.position(r));  // u_e(x_r), held until the next fluid step
+    const Vec3 fb = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
+    const Vec3 ue = fluid.velocity_at(p.position(r));  // u_e(x_r), held until the next fluid step
+    buoyancy_[0][r] = fb.x;
+    buoyancy_[1][r] = fb.y;
+    buoyancy_[2][r] = fb.z;
+    fluid_velocity_[0][r] = ue.x;
+    fluid_velocity_[1][r] = ue.y;
+    fluid_velocity_[2][r] = ue.z;
   }
   if (rotation) {
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
@@ -422,18 +405,19 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
 bool FluidParticleCoupling::drag_rows_ready(const ParticleSet& p, const FluidSolver& fluid, bool stokes_torque) const {
   const std::size_t n = p.owned();
   const bool fluid_changed = fluid.steps() != sampled_fluid_step_ || fluid.time() != sampled_fluid_time_;
-  return ready_ && hot_ && sampled_ && !fluid_changed && (!stokes_torque || rotation_sampled_) && ids_.size() == n &&
-         beta_.size() == n && fluid_velocity_.size() == n && hot_acc_[0].size() == n &&
+  return ready_ && sampled_ && !fluid_changed && (!stokes_torque || rotation_sampled_) && ids_.size() == n &&
+         beta_.size() == n && fluid_velocity_[0].size() == n && drag_sum_[0].size() == n &&
          std::equal(ids_.begin(), ids_.end(), p.id.begin());
 }
 
 void FluidParticleCoupling::add_drag_rows_range(ParticleSet& p, bool stokes_torque, std::size_t lo, std::size_t hi) {
   if (hi <= lo) return;
   const std::size_t m = hi - lo;
-  add_drag_rows(m, beta_.data() + lo, hot_ue_[0].data() + lo, hot_ue_[1].data() + lo, hot_ue_[2].data() + lo,
-                p.vx.data() + lo, p.vy.data() + lo, p.vz.data() + lo, hot_fb_[0].data() + lo, hot_fb_[1].data() + lo,
-                hot_fb_[2].data() + lo, p.fx.data() + lo, p.fy.data() + lo, p.fz.data() + lo, hot_acc_[0].data() + lo,
-                hot_acc_[1].data() + lo, hot_acc_[2].data() + lo);
+  add_drag_rows(m, beta_.data() + lo, fluid_velocity_[0].data() + lo, fluid_velocity_[1].data() + lo,
+                fluid_velocity_[2].data() + lo, p.vx.data() + lo, p.vy.data() + lo, p.vz.data() + lo,
+                buoyancy_[0].data() + lo, buoyancy_[1].data() + lo, buoyancy_[2].data() + lo, p.fx.data() + lo,
+                p.fy.data() + lo, p.fz.data() + lo, drag_sum_[0].data() + lo, drag_sum_[1].data() + lo,
+                drag_sum_[2].data() + lo);
   if (stokes_torque) {
     const double torque_coeff = 8.0 * std::numbers::pi * eta_;  // as add_to_particles
     for (std::size_t r = lo; r < hi; ++r) add_stokes_torque_on(p, omega_fluid_, torque_coeff, r);
@@ -448,7 +432,7 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
                                      n, beta_.size()));
   follow_ids(p);
   const bool fluid_changed = fluid.steps() != sampled_fluid_step_ || fluid.time() != sampled_fluid_time_;
-  if (!sampled_ || fluid_changed || fluid_velocity_.size() != n)
+  if (!sampled_ || fluid_changed || fluid_velocity_[0].size() != n)
     sample_fluid(p, fluid, stokes_torque);
   else if (stokes_torque && !rotation_sampled_)
     sample_fluid(p, fluid, true);
@@ -458,18 +442,14 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
     // The simulation's path: the forces and the interval's drag sum only. The three totals are
     // reductions the step does not use; without them the loop is a plain stream over the rows.
     // Same per-particle arithmetic as below, so the forces are the same bits.
-    if (!hot_ || hot_acc_[0].size() != n) hot_begin();
     // Blocks of rows, each a call with restrict-qualified arguments: with them the compiler
     // vectorises the loop (16 arrays are past its limit of runtime alias checks otherwise).
     constexpr std::size_t kBlock = 1024;
     const std::size_t blocks = (n + kBlock - 1) / kBlock;
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t q = 0; q < blocks; ++q) {
-      const std::size_t r0 = q * kBlock, m = std::min(n, r0 + kBlock) - r0;
-      add_drag_rows(m, beta_.data() + r0, hot_ue_[0].data() + r0, hot_ue_[1].data() + r0, hot_ue_[2].data() + r0,
-                    p.vx.data() + r0, p.vy.data() + r0, p.vz.data() + r0, hot_fb_[0].data() + r0,
-                    hot_fb_[1].data() + r0, hot_fb_[2].data() + r0, p.fx.data() + r0, p.fy.data() + r0,
-                    p.fz.data() + r0, hot_acc_[0].data() + r0, hot_acc_[1].data() + r0, hot_acc_[2].data() + r0);
+      const std::size_t r0 = q * kBlock;
+      add_drag_rows_range(p, false, r0, std::min(n, r0 + kBlock));
     }
     if (stokes_torque) {
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
@@ -478,16 +458,17 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
     ++steps_accumulated_;
     return {};
   }
-  hot_end();
   double dx = 0, dy = 0, dz = 0, bx = 0, by = 0, bz = 0, lx = 0, ly = 0, lz = 0;
 #pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz, bx, by, bz, lx, ly, lz) if (n >= kParallelThreshold)
   for (std::size_t r = 0; r < n; ++r) {
-    const Vec3 fd = beta_[r] * (fluid_velocity_[r] - p.velocity(r));  // Eq. (18)
-    const Vec3 fb = buoyancy_[r];
+    const Vec3 fd = beta_[r] * (particle_fluid_velocity(r) - p.velocity(r));  // Eq. (18)
+    const Vec3 fb = particle_buoyancy(r);
     p.fx[r] += fd.x + fb.x;
     p.fy[r] += fd.y + fb.y;
     p.fz[r] += fd.z + fb.z;
-    drag_accumulated_[r] += fd;
+    drag_sum_[0][r] += fd.x;
+    drag_sum_[1][r] += fd.y;
+    drag_sum_[2][r] += fd.z;
     dx += fd.x;
     dy += fd.y;
     dz += fd.z;
@@ -516,20 +497,21 @@ double FluidParticleCoupling::exchange_residual() const {
 }
 
 // A row: id, beta, drag sum (3), buoyancy (3), fluid rotation (3), fluid velocity (3), share
-// position (3), radius, slack, number of shares, then (cell, fraction) per share.
+// position (3), radius, slack (3), number of shares, then (cell, fraction) per share.
 void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) {
-  hot_end();
   const std::size_t n = ids_.size();
   if (ids.empty() || n == 0) return;  // before the first to_fluid nothing is held per particle
   if (share_position_.size() != n || share_radius_.size() != n || share_slack_.size() != n) {
     // Not state (a restart does not have them): "unknown", so the next to_fluid recomputes the rows.
     share_position_.assign(n, Vec3{});
     share_radius_.assign(n, -1.0);
-    share_slack_.assign(n, -1.0);
+    share_slack_.assign(n, Vec3{-1.0, -1.0, -1.0});
   }
-  const bool rows_complete = beta_.size() == n && drag_accumulated_.size() == n && buoyancy_.size() == n &&
-                             omega_fluid_.size() == n && fluid_velocity_.size() == n && share_position_.size() == n &&
-                             share_radius_.size() == n && share_slack_.size() == n && shares_.particles() == n;
+  bool rows_complete = beta_.size() == n && omega_fluid_.size() == n && share_position_.size() == n &&
+                       share_radius_.size() == n && share_slack_.size() == n && shares_.particles() == n;
+  for (int d = 0; d < 3; ++d)
+    rows_complete = rows_complete && drag_sum_[d].size() == n && buoyancy_[d].size() == n &&
+                    fluid_velocity_[d].size() == n;
   if (!rows_complete) throw RuntimeFailure("fluid-particle coupling: per-particle rows out of step, cannot migrate");
   std::unordered_map<std::int64_t, std::size_t> row;
   row.reserve(n);
@@ -541,15 +523,18 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
     const std::size_t r = it->second;
     leaving[r] = 1;
     const auto push3 = [&](const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); };
+    const auto push_soa = [&](const std::array<std::vector<double>, 3>& v) {
+      out.insert(out.end(), {v[0][r], v[1][r], v[2][r]});
+    };
     out.push_back(static_cast<double>(id));
     out.push_back(beta_[r]);
-    push3(drag_accumulated_[r]);
-    push3(buoyancy_[r]);
+    push_soa(drag_sum_);
+    push_soa(buoyancy_);
     push3(omega_fluid_[r]);
-    push3(fluid_velocity_[r]);
+    push_soa(fluid_velocity_);
     push3(share_position_[r]);
     out.push_back(share_radius_[r]);
-    out.push_back(share_slack_[r]);
+    push3(share_slack_[r]);
     const auto sh = shares_.of(r);
     out.push_back(static_cast<double>(sh.size()));
     for (const CellShare& c : sh) out.insert(out.end(), {static_cast<double>(c.cell), c.fraction});
@@ -564,23 +549,26 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
     kept.offset.push_back(kept.share.size());
     ids_[w] = ids_[r];
     beta_[w] = beta_[r];
-    drag_accumulated_[w] = drag_accumulated_[r];
-    buoyancy_[w] = buoyancy_[r];
+    for (int d = 0; d < 3; ++d) {
+      drag_sum_[d][w] = drag_sum_[d][r];
+      buoyancy_[d][w] = buoyancy_[d][r];
+      fluid_velocity_[d][w] = fluid_velocity_[d][r];
+    }
     omega_fluid_[w] = omega_fluid_[r];
-    fluid_velocity_[w] = fluid_velocity_[r];
     share_position_[w] = share_position_[r];
     share_radius_[w] = share_radius_[r];
     share_slack_[w] = share_slack_[r];
     ++w;
   }
-  for (auto* v : {&beta_, &share_radius_, &share_slack_}) v->resize(w);
-  for (auto* v : {&drag_accumulated_, &buoyancy_, &omega_fluid_, &fluid_velocity_, &share_position_}) v->resize(w);
+  for (auto* v : {&beta_, &share_radius_}) v->resize(w);
+  for (auto* v : {&omega_fluid_, &share_position_, &share_slack_}) v->resize(w);
+  for (int d = 0; d < 3; ++d)
+    for (auto* v : {&drag_sum_[d], &buoyancy_[d], &fluid_velocity_[d]}) v->resize(w);
   ids_.resize(w);
   shares_ = std::move(kept);
 }
 
 void FluidParticleCoupling::unpack(std::span<const double> in) {
-  hot_end();
   if (shares_.offset.empty()) shares_.offset.push_back(0);
   std::size_t at = 0;
   const auto get3 = [&] {
@@ -588,16 +576,19 @@ void FluidParticleCoupling::unpack(std::span<const double> in) {
     at += 3;
     return v;
   };
+  const auto get_soa = [&](std::array<std::vector<double>, 3>& v) {
+    for (int d = 0; d < 3; ++d) v[d].push_back(in[at++]);
+  };
   while (at < in.size()) {
     ids_.push_back(static_cast<std::int64_t>(in[at++]));
     beta_.push_back(in[at++]);
-    drag_accumulated_.push_back(get3());
-    buoyancy_.push_back(get3());
+    get_soa(drag_sum_);
+    get_soa(buoyancy_);
     omega_fluid_.push_back(get3());
-    fluid_velocity_.push_back(get3());
+    get_soa(fluid_velocity_);
     share_position_.push_back(get3());
     share_radius_.push_back(in[at++]);
-    share_slack_.push_back(in[at++]);
+    share_slack_.push_back(get3());
     const auto k = static_cast<std::size_t>(in[at++]);
     for (std::size_t q = 0; q < k; ++q, at += 2)
       shares_.share.push_back({static_cast<std::uint32_t>(in[at]), in[at + 1]});

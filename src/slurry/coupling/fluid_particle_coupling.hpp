@@ -28,6 +28,7 @@
 // Particle re-sorting between couplings is allowed: per-particle data follow ParticleSet::id
 // (ids must then be unique). Inserting or removing particles requires a to_fluid before the
 // next add_to_particles.
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -93,8 +94,8 @@ class FluidParticleCoupling : public ParticleRider {
 
   // add_to_particles(totals = false) split for a team of threads (Simulation::run_steps): when
   // drag_rows_ready says that the call would only run its per-row loops (the same particles in
-  // the same order as the last call, the fluid sampled since its last step, the rows' copies in
-  // place), each thread adds the rows [lo, hi) and one thread counts the step. The same bits.
+  // the same order as the last call, the fluid sampled since its last step), each thread adds
+  // the rows [lo, hi) and one thread counts the step. The same bits.
   bool drag_rows_ready(const ParticleSet& p, const FluidSolver& fluid, bool stokes_torque) const;
   void add_drag_rows_range(ParticleSet& p, bool stokes_torque, std::size_t lo, std::size_t hi);
   void count_drag_step() { ++steps_accumulated_; }
@@ -114,8 +115,11 @@ class FluidParticleCoupling : public ParticleRider {
   std::size_t clamped_cells() const { return clamped_; }
   // Per particle (the order of the last call).
   std::span<const double> particle_drag_coefficient() const { return beta_; }  // beta_r, kg/s
-  std::span<const Vec3> particle_buoyancy() const { return buoyancy_; }         // N
-  std::span<const Vec3> particle_fluid_velocity() const { return fluid_velocity_; }  // u_e(x_r), m/s
+  // Sampled on the first add_to_particles after a fluid step (unspecified before it).
+  Vec3 particle_buoyancy(std::size_t r) const { return {buoyancy_[0][r], buoyancy_[1][r], buoyancy_[2][r]}; }  // N
+  Vec3 particle_fluid_velocity(std::size_t r) const {  // u_e(x_r), m/s
+    return {fluid_velocity_[0][r], fluid_velocity_[1][r], fluid_velocity_[2][r]};
+  }
   const ParticleCellShares& shares() const { return shares_; }
   const CouplingParams& params() const { return params_; }
 
@@ -141,8 +145,11 @@ class FluidParticleCoupling : public ParticleRider {
 
   std::vector<std::int64_t> ids_;
   std::vector<double> beta_;
-  std::vector<Vec3> drag_accumulated_, buoyancy_, omega_fluid_;
-  std::vector<Vec3> fluid_velocity_;  // u_e(x_r), sampled with the buoyancy
+  // One array per component, so that the per-DEM-step loop (add_drag_rows) streams them, two or
+  // more particles per SIMD operation: the interval's drag sum, the buoyancy and u_e(x_r) (the
+  // last two sampled together, once per fluid step).
+  std::array<std::vector<double>, 3> drag_sum_, buoyancy_, fluid_velocity_;
+  std::vector<Vec3> omega_fluid_;
   long steps_accumulated_ = 0;
   bool ready_ = false, sampled_ = false, rotation_sampled_ = false;
   long sampled_fluid_step_ = -1;
@@ -153,20 +160,11 @@ class FluidParticleCoupling : public ParticleRider {
   std::vector<Vec3> div_stress_;  // work array
   std::vector<double> beta_table_;  // work array: beta_c(a) per tabulated radius and cell
   // Shares kept from one coupling to the next while a particle cannot have moved a point across
-  // a face (divided_shares_slack): where and with which radius each row was computed, its slack.
-  // Not state: a restart without them recomputes every row, to the same values.
-  std::vector<Vec3> share_position_;
-  std::vector<double> share_radius_, share_slack_;
+  // a face (divided_shares_slack, per axis): where and with which radius each row was computed,
+  // its slack. Not state: a restart without them recomputes every row, to the same values.
+  std::vector<Vec3> share_position_, share_slack_;
+  std::vector<double> share_radius_;
   ParticleCellShares shares_scratch_;
-  // The per-DEM-step loop's rows as a structure of arrays (u_e(x_r), the buoyancy, the interval's
-  // drag sum), so that it streams two particles per SSE2 operation: copies of fluid_velocity_,
-  // buoyancy_ and drag_accumulated_ made on the first step after a sampling; while hot_ is set,
-  // hot_acc_ is ahead of drag_accumulated_ and hot_end() writes it back (to_fluid, re-sorts,
-  // migration, the checkpoint and the next sampling call it first). Same additions, same bits.
-  std::vector<double> hot_ue_[3], hot_fb_[3], hot_acc_[3];
-  bool hot_ = false;
-  void hot_begin();
-  void hot_end();
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 

@@ -112,15 +112,11 @@ void divided_shares_generic(const FluidGrid& g, const Vec3& x, double radius, st
 
 }  // namespace
 
-// The same shares as divided_shares_generic (same cells, same order, same fractions), found
-// per axis: the points' coordinates take 9 values per axis (0, -+r, -+c for each radius, as
-// divided_points computes them), and a particle smaller than a cell spans at most two cells
-// along each axis, so a point's cell is a 3-bit code. Particles larger than a cell take the
-// generic path.
-void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out) {
-  const double Lz = g.length(2);
-  const double centre[3] = {x.x, x.y, std::clamp(x.z, 0.0, Lz)};
-  double v[9];
+namespace {
+
+// The 9 offsets each coordinate of the 29 points takes: 0, -+r and -+r/sqrt(3) for the inner
+// and the outer radius, in this order (v[5], v[6]: the extremes -+r_outer).
+void axis_offsets(double radius, double v[9]) {
   v[0] = 0.0;
   for (int k = 0; k < 2; ++k) {
     const double r = (k == 0 ? kDividedInnerRadius : kDividedOuterRadius) * radius, c = r / std::sqrt(3.0);
@@ -129,6 +125,52 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
     v[3 + 4 * k] = -1.0 * c;
     v[4 + 4 * k] = 1.0 * c;
   }
+}
+
+// Distance of a point coordinate q (wrapped for x, y) to the nearest multiple of h: every face,
+// the periodic ones and the walls included, lies on one.
+double face_distance(double q, double h) {
+  const double t = q / h, f = t - std::floor(t);
+  return h * std::min(f, 1.0 - f);
+}
+
+// The smallest face distance of the 9 coordinates of axis e (the slack along e before the margin).
+double axis_slack(const FluidGrid& g, int e, double centre, const double v[9]) {
+  double s = 1e300;
+  for (int m = 0; m < 9; ++m) {
+    const double q = e < 2 ? wrap(centre + v[m], g.length(e)) : centre + v[m];
+    s = std::min(s, face_distance(q, g.h(e)));
+  }
+  return s;
+}
+
+// The margin against round-off in the moved points, and the slack of a centre beyond a wall.
+Vec3 finish_slack(const FluidGrid& g, const Vec3& x, const double s[3]) {
+  const double Lz = g.length(2);
+  if (!(x.z >= 0.0 && x.z <= Lz)) return {0.0, 0.0, 0.0};  // the clamped centre does not move with the particle
+  const double margin = 1e-9 * g.min_spacing();
+  return {std::max(0.0, s[0] - margin), std::max(0.0, s[1] - margin), std::max(0.0, s[2] - margin)};
+}
+
+}  // namespace
+
+// The same shares as divided_shares_generic (same cells, same order, same fractions), found
+// per axis: the points' coordinates take 9 values per axis (0, -+r, -+c for each radius, as
+// divided_points computes them), and a particle smaller than a cell spans at most two cells
+// along each axis, so a point's cell is a 3-bit code. Particles larger than a cell take the
+// generic path.
+//
+// With slack (the coupling's path), the slack along each axis as divided_shares_slack gives it:
+// where the 9 coordinates of an axis lie in one cell, the nearest face of any of them is that of
+// an extreme (the face distance falls towards either face monotonically), so two distances
+// instead of nine; elsewhere the nine, as divided_shares_slack.
+namespace {
+void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3* slack) {
+  const double Lz = g.length(2);
+  const double centre[3] = {x.x, x.y, std::clamp(x.z, 0.0, Lz)};
+  double v[9];
+  axis_offsets(radius, v);
+  double axis_min[3] = {1e300, 1e300, 1e300};
   // Per axis: bit[e][m] = 0 for the cell of value 0 (the centre's), 1 for the other one.
   std::uint8_t bit[3][9] = {};
   int cell_of[3][2];
@@ -144,9 +186,11 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
       const int a = cell_along(g, e, lo);
       if (a == cell_along(g, e, hi)) {
         cell_of[e][0] = cell_of[e][1] = a;
+        if (slack) axis_min[e] = std::min(face_distance(lo, g.h(e)), face_distance(hi, g.h(e)));
         continue;
       }
     }
+    if (slack) axis_min[e] = axis_slack(g, e, centre[e], v);
     one_cell = false;
     int second = -1;
     for (int m = 0; m < 9; ++m) {
@@ -166,12 +210,14 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
       if (second < 0) second = c;
       else if (c != second) {
         divided_shares_generic(g, x, radius, out);  // three or more cells along this axis
+        if (slack) *slack = divided_shares_slack(g, x, radius);
         return;
       }
       bit[e][m] = 1;
     }
     cell_of[e][1] = second < 0 ? cell_of[e][0] : second;
   }
+  if (slack) *slack = finish_slack(g, x, axis_min);
   if (one_cell) {
     out.push_back({static_cast<std::uint32_t>(g.packed_index(cell_of[0][0], cell_of[1][0], cell_of[2][0])), 1.0});
     return;
@@ -196,33 +242,22 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
   for (int m = 0; m < distinct; ++m)
     out.push_back({cells[m], static_cast<double>(counts[m]) / kDividedPoints});
 }
+}  // namespace
 
-double divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius) {
-  const double Lz = g.length(2);
-  if (!(x.z >= 0.0 && x.z <= Lz)) return 0.0;  // the clamped centre does not move with the particle
+void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out) {
+  divided_shares_core(g, x, radius, out, nullptr);
+}
+
+void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3& slack) {
+  divided_shares_core(g, x, radius, out, &slack);
+}
+
+Vec3 divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius) {
   const double c[3] = {x.x, x.y, x.z};
   double v[9];
-  v[0] = 0.0;
-  for (int k = 0; k < 2; ++k) {
-    const double r = (k == 0 ? kDividedInnerRadius : kDividedOuterRadius) * radius, d = r / std::sqrt(3.0);
-    v[1 + 4 * k] = -r;
-    v[2 + 4 * k] = r;
-    v[3 + 4 * k] = -d;
-    v[4 + 4 * k] = d;
-  }
-  // Every face (the periodic faces and the walls are cell faces too) lies on a multiple of h:
-  // the distance of each point coordinate to the nearest multiple bounds the displacement.
-  double slack = 1e300, h_min = 1e300;
-  for (int e = 0; e < 3; ++e) {
-    const double h = g.h(e);
-    h_min = std::min(h_min, h);
-    for (int m = 0; m < 9; ++m) {
-      const double q = e < 2 ? wrap(c[e] + v[m], g.length(e)) : c[e] + v[m];
-      const double t = q / h, f = t - std::floor(t);
-      slack = std::min(slack, h * std::min(f, 1.0 - f));
-    }
-  }
-  return std::max(0.0, slack - 1e-9 * h_min);
+  axis_offsets(radius, v);
+  const double s[3] = {axis_slack(g, 0, c[0], v), axis_slack(g, 1, c[1], v), axis_slack(g, 2, c[2], v)};
+  return finish_slack(g, x, s);
 }
 
 void compute_shares(const FluidGrid& g, std::span<const double> x, std::span<const double> y,

@@ -50,10 +50,15 @@ struct CellShare {
 // clamped into [0, Lz] for locating its cell (a centre beyond a wall is an error elsewhere).
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out);
 
-// A displacement of the particle (in the max norm) below which none of its 29 points can change
-// cell (nor cross a wall or a periodic face), so its shares stay those at x; 0 where no such
-// bound is kept (centre beyond a wall). Conservative by 1e-9 of a cell against round-off.
-double divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius);
+// Per axis, a displacement of the particle along that axis below which none of its 29 points
+// can change cell (nor cross a wall or a periodic face): a move d with |d.x| < slack.x,
+// |d.y| < slack.y and |d.z| < slack.z keeps the shares those at x. All 0 where no such bound is
+// kept (centre beyond a wall). Conservative by 1e-9 of a cell against round-off.
+Vec3 divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius);
+
+// divided_shares and divided_shares_slack in one call (the coupling's path: the per-axis cells
+// that divided_shares finds give most of the slack for free). The same shares, the same slack.
+void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3& slack);
 
 // Shares of every particle in compressed rows: the shares of particle r are
 // share[offset[r] .. offset[r+1]).

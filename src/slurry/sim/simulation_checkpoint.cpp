@@ -45,6 +45,23 @@ struct CheckpointAccess {
     ar.array(name + "_z", v[2]);
   }
 
+  // Per-particle vectors held one array per component, stored as one (n, 3) dataset as before.
+  template <class Ar>
+  static void rows3(Ar& ar, const std::string& name, std::array<std::vector<double>, 3>& v) {
+    std::vector<Vec3> rows(v[0].size());
+    if constexpr (Ar::writing)
+      for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = {v[0][r], v[1][r], v[2][r]};
+    ar.array(name, rows);
+    if constexpr (!Ar::writing) {
+      for (std::vector<double>& c : v) c.resize(rows.size());
+      for (std::size_t r = 0; r < rows.size(); ++r) {
+        v[0][r] = rows[r].x;
+        v[1][r] = rows[r].y;
+        v[2][r] = rows[r].z;
+      }
+    }
+  }
+
   template <class Ar>
   static void particles(Ar& ar, ParticleSet& p) {
     static constexpr std::array<const char*, 24> names = {
@@ -152,7 +169,6 @@ struct CheckpointAccess {
 
   template <class Ar>
   static void coupling(Ar& ar, FluidParticleCoupling& c) {
-    c.hot_end();  // the interval's drag sums back into drag_accumulated_ (saving); a load then overwrites them
     ar.array("eps_filtered", c.eps_filtered_);
     ar.group("shares", [&] { shares(ar, c.shares_); });
     ar.group("shares_previous", [&] { shares(ar, c.shares_previous_); });
@@ -165,10 +181,10 @@ struct CheckpointAccess {
     ar.value("clamped", c.clamped_);
     ar.array("ids", c.ids_);
     ar.array("beta", c.beta_);
-    ar.array("drag_accumulated", c.drag_accumulated_);
-    ar.array("buoyancy", c.buoyancy_);
+    rows3(ar, "drag_accumulated", c.drag_sum_);
+    rows3(ar, "buoyancy", c.buoyancy_);
     ar.array("omega_fluid", c.omega_fluid_);
-    ar.array("fluid_velocity", c.fluid_velocity_);
+    rows3(ar, "fluid_velocity", c.fluid_velocity_);
     ar.value("steps_accumulated", c.steps_accumulated_);
     ar.value("ready", c.ready_);
     ar.value("sampled", c.sampled_);
