@@ -2,11 +2,15 @@
 // approach, the momentum exchange, buoyancy, fluid rotation. Milliseconds each.
 #include <gtest/gtest.h>
 
+#include <omp.h>
+
 #include <algorithm>
+#include <numeric>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <numeric>
 #include <random>
 #include <vector>
 
@@ -589,6 +593,84 @@ TEST(CouplingExchange, SharesKeptBetweenCouplingsEqualRecomputedShares) {
       ASSERT_EQ(c.shares().share[m].fraction, fresh.share[m].fraction) << k;
     }
   }
+}
+
+TEST(CouplingExchange, ToFluidGivesTheSameBitsOnAnyTeam) {
+  // to_fluid sums its cells in fixed chunks of rows (coupling/particle_chunks.hpp): 1, 2 and 3
+  // threads must hand the fluid the same fields and the particles the same beta, to the bit,
+  // over four couplings with drag intervals between them (moving particles, sorted by z). The
+  // solid volume per cell also matches an independent serial sum over compute_shares.
+  const Vec3 L{240e-6, 200e-6, 300e-6};
+  struct Result {
+    std::vector<double> solid, eps, n_beta, beta;
+    std::vector<Vec3> u_p, body_force;
+    Vec3 particle_drag, fluid_drag;
+  };
+  auto run = [&](int team) {
+    omp_set_num_threads(team);
+    FluidSolver fluid(small_fluid({8, 6, 10}, L, {0.01, 0.002, 0}));
+    fluid.initialise_simple_shear();
+    ParticleSet p = random_suspension(L, 20000, 23, 2e-3);
+    // Sorted by z, as a neighbour build leaves them: each chunk a slab of cells.
+    std::vector<std::size_t> order(p.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.z[a] < p.z[b]; });
+    for (auto* v : p.double_arrays()) {
+      std::vector<double> w(v->size());
+      for (std::size_t r = 0; r < order.size(); ++r) w[r] = (*v)[order[r]];
+      *v = w;
+    }
+    FluidParticleCoupling c(fluid.grid(), fluid.params());
+    for (int k = 0; k < 3; ++k) {
+      c.to_fluid(p, fluid);
+      for (int s = 0; s < 4; ++s) {
+        for (auto* f : {&p.fx, &p.fy, &p.fz}) std::fill(f->begin(), f->end(), 0.0);
+        c.add_to_particles(p, fluid, false, false);
+        for (std::size_t r = 0; r < p.size(); ++r) p.x[r] += 1e-9 * (static_cast<double>(r % 7) - 3.0);
+      }
+    }
+    c.to_fluid(p, fluid);  // the fourth, at the positions compared below
+    Result out;
+    out.solid.assign(c.solid_volume().begin(), c.solid_volume().end());
+    out.eps.assign(c.void_fraction().begin(), c.void_fraction().end());
+    out.n_beta.assign(c.drag_coefficient().begin(), c.drag_coefficient().end());
+    out.beta.assign(c.particle_drag_coefficient().begin(), c.particle_drag_coefficient().end());
+    out.u_p.assign(c.solid_velocity().begin(), c.solid_velocity().end());
+    out.body_force.assign(c.body_force().begin(), c.body_force().end());
+    out.particle_drag = c.last_exchange().particle_drag;
+    out.fluid_drag = c.last_exchange().fluid_drag;
+    // An independent serial sum of the solid volume at the shares' positions.
+    ParticleCellShares fresh;
+    compute_shares(fluid.grid(), p.x, p.y, p.z, p.radius, fresh);
+    std::vector<double> serial(fluid.grid().owned_cells(), 0.0);
+    solid_volume_per_cell(fresh, p.radius, serial);
+    double worst = 0, scale = 0;
+    for (std::size_t q = 0; q < serial.size(); ++q) {
+      worst = std::max(worst, std::abs(serial[q] - out.solid[q]));
+      scale = std::max(scale, serial[q]);
+    }
+    EXPECT_GT(scale, 0.0);
+    EXPECT_LE(worst, 1e-14 * scale) << team;
+    return out;
+  };
+  const int before = omp_get_max_threads();
+  const Result one = run(1);
+  for (int team : {2, 3}) {
+    const Result r = run(team);
+    EXPECT_EQ(r.solid, one.solid) << team;
+    EXPECT_EQ(r.eps, one.eps) << team;
+    EXPECT_EQ(r.n_beta, one.n_beta) << team;
+    EXPECT_EQ(r.beta, one.beta) << team;
+    for (std::size_t q = 0; q < one.u_p.size(); ++q) {
+      ASSERT_EQ(r.u_p[q].x, one.u_p[q].x) << team << " cell " << q;
+      ASSERT_EQ(r.u_p[q].z, one.u_p[q].z) << team << " cell " << q;
+      ASSERT_EQ(r.body_force[q].x, one.body_force[q].x) << team << " cell " << q;
+      ASSERT_EQ(r.body_force[q].y, one.body_force[q].y) << team << " cell " << q;
+    }
+    EXPECT_EQ(r.particle_drag.x, one.particle_drag.x) << team;
+    EXPECT_EQ(r.fluid_drag.z, one.fluid_drag.z) << team;
+  }
+  omp_set_num_threads(before);
 }
 
 TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {

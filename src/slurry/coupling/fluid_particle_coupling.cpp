@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
@@ -11,6 +12,7 @@
 #include "slurry/core/parallel.hpp"
 #include "slurry/coupling/drag.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
+#include "slurry/coupling/particle_chunks.hpp"
 
 namespace slurry {
 
@@ -129,20 +131,22 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   const bool distributed = comm_->distributed();
   follow_ids(p);
 
-  // One pass over the particles for steps 1-3's per-cell sums (each sum still receives its terms
-  // in particle order and share order, as in separate passes: the same bits).
+  // Steps 1-3's per-cell sums, in fixed chunks of rows (particle_chunks.hpp: the same bits for
+  // any team); per chunk, one pass for the new rows, one for the sums:
   // 1. The drag the particles received over the interval that ends now (Eq. 19): its mean per
   //    particle, given to the cells with the shares that were in force during the interval
   //    (the old row, read before the new one replaces it).
   // 2. Divided approach at the current positions: solid volume per cell, eps (clamped, below). A
-  //    particle that moved less than its slack since its row was computed keeps its row (the
-  //    same cells and fractions that recomputing would give).
+  //    particle that moved less than its slack along each axis since its row was computed keeps
+  //    its row (the same cells and fractions that recomputing would give).
   // 3 (sums). Solid momentum per cell, divided by the solid volume below.
   const bool have_interval = steps_accumulated_ > 0 && drag_sum_[0].size() == n && shares_.particles() == n;
   std::fill(drag_sum_cell_.begin(), drag_sum_cell_.end(), Vec3{});
   std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
   std::fill(u_p_.begin(), u_p_.end(), Vec3{});
   Vec3 particle_total{};
+  split_into_chunks(n, chunks_);
+  const std::size_t n_chunks = chunks_.size();
   {
     const double inv = have_interval ? 1.0 / static_cast<double>(steps_accumulated_) : 0.0;
     const bool known = shares_.particles() == n && share_position_.size() == n && share_radius_.size() == n &&
@@ -153,43 +157,84 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
       share_slack_.assign(n, Vec3{-1.0, -1.0, -1.0});
     }
     const double* acc[3] = {drag_sum_[0].data(), drag_sum_[1].data(), drag_sum_[2].data()};
-    ParticleCellShares& out = shares_scratch_;
-    out.offset.resize(n + 1);
-    out.share.clear();
-    out.share.reserve(shares_.share.size() + n);
-    out.offset[0] = 0;
+    constexpr std::size_t kW = 7;  // per cell: the drag (3), the solid volume, the solid momentum (3)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::size_t k = 0; k < n_chunks; ++k) {
+      ParticleChunk& ch = chunks_[k];
+      ch.share.clear();
+      ch.row_end.resize(ch.end - ch.begin);
+      for (std::size_t r = ch.begin; r < ch.end; ++r) {
+        const Vec3 x = p.position(r);
+        const double a = p.radius[r];
+        const Vec3 d = x - share_position_[r], slack = share_slack_[r];
+        if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
+            std::abs(d.z) < slack.z) {
+          for (const CellShare& c : shares_.of(r)) ch.share.push_back(c);  // rows of 1-8: no memmove call
+        } else {
+          divided_shares(g, x, a, ch.share, share_slack_[r]);
+          share_position_[r] = x;
+          share_radius_[r] = a;
+        }
+        ch.row_end[r - ch.begin] = ch.share.size();
+      }
+      ch.open_sums(nc, kW);
+      Vec3 total{};
+      std::size_t q = 0;
+      for (std::size_t r = ch.begin; r < ch.end; ++r) {
+        if (have_interval) {
+          const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
+          total += f;
+          for (const CellShare& c : shares_.of(r)) {
+            double* s = ch.at(c.cell, kW);
+            s[0] += c.fraction * f.x;
+            s[1] += c.fraction * f.y;
+            s[2] += c.fraction * f.z;
+          }
+        }
+        const double vp = sphere_volume(p.radius[r]);
+        const Vec3 u = p.velocity(r);
+        for (const std::size_t q_end = ch.row_end[r - ch.begin]; q < q_end; ++q) {
+          const CellShare c = ch.share[q];
+          const double w = c.fraction * vp;
+          double* s = ch.at(c.cell, kW);
+          s[3] += w;  // as solid_volume_per_cell
+          s[4] += w * u.x;  // Eq. (21)'s numerator
+          s[5] += w * u.y;
+          s[6] += w * u.z;
+        }
+      }
+      ch.particle_total = total;
+    }
+    // The chunks' sums in chunk order; their rows concatenated.
     double* vsol = solid_volume_.data();
     Vec3* mom = u_p_.data();
     Vec3* dcell = drag_sum_cell_.data();
-    for (std::size_t r = 0; r < n; ++r) {
-      if (have_interval) {
-        const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
-        particle_total += f;
-        for (const CellShare& c : shares_.of(r)) dcell[c.cell] += c.fraction * f;
+    std::size_t shares_total = 0;
+    for (ParticleChunk& ch : chunks_) {
+      for (std::uint32_t c = 0; c < nc; ++c) {
+        const double* s = ch.at(c, kW);
+        dcell[c] += Vec3{s[0], s[1], s[2]};
+        vsol[c] += s[3];
+        mom[c] += Vec3{s[4], s[5], s[6]};
       }
-      const Vec3 x = p.position(r);
-      const double a = p.radius[r];
-      const Vec3 d = x - share_position_[r], slack = share_slack_[r];
-      const std::size_t begin = out.share.size();
-      if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
-          std::abs(d.z) < slack.z) {
-        for (const CellShare& c : shares_.of(r)) out.share.push_back(c);  // rows of 1-8: no memmove call
-      } else {
-        divided_shares(g, x, a, out.share, share_slack_[r]);
-        share_position_[r] = x;
-        share_radius_[r] = a;
-      }
-      const std::size_t end = out.share.size();
-      out.offset[r + 1] = end;
-      const double vp = sphere_volume(a);
-      const Vec3 u = p.velocity(r);
-      for (std::size_t q = begin; q < end; ++q) {
-        const CellShare c = out.share[q];
-        vsol[c.cell] += c.fraction * vp;      // as solid_volume_per_cell
-        mom[c.cell] += (c.fraction * vp) * u;  // Eq. (21)'s numerator
-      }
+      particle_total += ch.particle_total;
+      ch.base = shares_total;
+      shares_total += ch.share.size();
+    }
+    ParticleCellShares& out = shares_scratch_;
+    out.offset.resize(n + 1);
+    out.offset[0] = 0;
+    out.share.resize(shares_total);
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::size_t k = 0; k < n_chunks; ++k) {
+      const ParticleChunk& ch = chunks_[k];
+      std::copy(ch.share.begin(), ch.share.end(), out.share.begin() + static_cast<std::ptrdiff_t>(ch.base));
+      for (std::size_t r = ch.begin; r < ch.end; ++r) out.offset[r + 1] = ch.base + ch.row_end[r - ch.begin];
     }
     std::swap(shares_, shares_scratch_);
+    // The cells this rank's particles touch (before the sum over ranks): the drag table's cells.
+    holds_solid_.resize(nc);
+    for (std::size_t c = 0; c < nc; ++c) holds_solid_[c] = vsol[c] > 0.0;
   }
   exchange_.steps = have_interval ? static_cast<std::size_t>(steps_accumulated_) : 0;
   if (distributed) {  // the sums of every rank's particles, in one reduction
@@ -237,34 +282,47 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   std::vector<double> slip(nc);
   for (std::size_t c = 0; c < nc; ++c) slip[c] = norm(u_cell[c] - u_p_[c]);
   //    beta_c(a) depends on the cell and the radius only: evaluated once per (cell, radius) for
-  //    the first few distinct radii (a bidisperse set has two), directly beyond them.
-  beta_.assign(n, 0.0);
+  //    the first few distinct radii (a bidisperse set has two) over the cells the particles
+  //    touch, directly beyond them. n beta in chunks as the sums above.
+  beta_.resize(n);
   std::fill(n_beta_.begin(), n_beta_.end(), 0.0);
   constexpr int kTabulatedRadii = 4;
   double radii[kTabulatedRadii];
   int n_radii = 0;
-  beta_table_.assign(kTabulatedRadii * nc, -1.0);  // -1: not evaluated yet
-  for (std::size_t r = 0; r < n; ++r) {
+  for (std::size_t r = 0; r < n && n_radii < kTabulatedRadii; ++r) {
     const double a = p.radius[r];
     int k = 0;
     while (k < n_radii && radii[k] != a) ++k;
-    if (k == n_radii && n_radii < kTabulatedRadii) radii[n_radii++] = a;
-    double* tab = k < n_radii ? beta_table_.data() + static_cast<std::size_t>(k) * nc : nullptr;
-    double b = 0.0;
-    for (const CellShare& s : shares_.of(r)) {
-      double bcell;
-      if (tab && tab[s.cell] >= 0.0)
-        bcell = tab[s.cell];
-      else {
-        bcell = di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
-        if (tab) tab[s.cell] = bcell;
-      }
-      const double bc = s.fraction * bcell;
-      b += bc;
-      n_beta_[s.cell] += bc;
-    }
-    beta_[r] = b;
+    if (k == n_radii) radii[n_radii++] = a;
   }
+  beta_table_.assign(kTabulatedRadii * nc, -1.0);  // -1: not evaluated (no particle of this rank there)
+  const auto table_size = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(n_radii) * nc);
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+  for (std::ptrdiff_t m = 0; m < table_size; ++m) {
+    const std::size_t k = static_cast<std::size_t>(m) / nc, c = static_cast<std::size_t>(m) % nc;
+    if (holds_solid_[c]) beta_table_[k * nc + c] = di_felice_beta(radii[k], slip[c], eps_[c], rho_, eta_);
+  }
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+  for (std::size_t k = 0; k < n_chunks; ++k) {
+    ParticleChunk& ch = chunks_[k];
+    ch.open_sums(nc, 1);
+    for (std::size_t r = ch.begin; r < ch.end; ++r) {
+      const double a = p.radius[r];
+      int slot = 0;
+      while (slot < n_radii && radii[slot] != a) ++slot;
+      const double* tab = slot < n_radii ? beta_table_.data() + static_cast<std::size_t>(slot) * nc : nullptr;
+      double b = 0.0;
+      for (const CellShare& s : shares_.of(r)) {
+        const double bcell = tab ? tab[s.cell] : di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
+        const double bc = s.fraction * bcell;
+        b += bc;
+        *ch.at(s.cell, 1) += bc;
+      }
+      beta_[r] = b;
+    }
+  }
+  for (ParticleChunk& ch : chunks_)
+    for (std::uint32_t c = 0; c < nc; ++c) n_beta_[c] += *ch.at(c, 1);
   // 1'. No DEM step since the last coupling (first coupling, or particles inserted): the
   //     instantaneous drag at the coupling, with the new shares and beta.
   if (!have_interval) {

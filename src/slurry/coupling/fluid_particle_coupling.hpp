@@ -36,6 +36,7 @@
 
 #include "slurry/core/comm.hpp"
 #include "slurry/core/vec3.hpp"
+#include "slurry/coupling/particle_chunks.hpp"
 #include "slurry/coupling/void_fraction.hpp"
 #include "slurry/fluid/fluid_grid.hpp"
 #include "slurry/fluid/fluid_params.hpp"
@@ -165,6 +166,8 @@ class FluidParticleCoupling : public ParticleRider {
   std::vector<Vec3> share_position_, share_slack_;
   std::vector<double> share_radius_;
   ParticleCellShares shares_scratch_;
+  std::vector<ParticleChunk> chunks_;  // to_fluid's work: its fixed chunks of rows (particle_chunks.hpp)
+  std::vector<char> holds_solid_;      // to_fluid's work: the cells this rank's particles touch
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 
