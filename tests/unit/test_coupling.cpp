@@ -673,6 +673,54 @@ TEST(CouplingExchange, ToFluidGivesTheSameBitsOnAnyTeam) {
   omp_set_num_threads(before);
 }
 
+TEST(CouplingExchange, RowsFollowTheIdsDenseOrSparseAndRefuseUnknownOrRepeatedIds) {
+  // After a re-sort the per-particle rows follow ParticleSet::id: through a table where the ids
+  // are dense, a hash map where they are not; both give the same drag, and an id the last
+  // coupling did not see, or a repeated id, is refused with the reason.
+  const Vec3 L{120e-6, 90e-6, 150e-6};
+  auto drag_after_resort = [&](std::int64_t id_stride) {
+    FluidSolver fluid(small_fluid({4, 3, 5}, L, {0.01, 0, 0}));
+    fluid.initialise_simple_shear();
+    ParticleSet p = random_suspension(L, 300, 5, 1e-3);
+    for (std::size_t r = 0; r < p.size(); ++r) p.id[r] = 7 + id_stride * static_cast<std::int64_t>(r);
+    FluidParticleCoupling c(fluid.grid(), fluid.params());
+    c.to_fluid(p, fluid);
+    c.add_to_particles(p, fluid, false);
+    for (auto* v : p.double_arrays()) std::reverse(v->begin(), v->end());
+    std::reverse(p.id.begin(), p.id.end());
+    std::vector<double> fx(p.size());
+    for (auto* f : {&p.fx, &p.fy, &p.fz}) std::fill(f->begin(), f->end(), 0.0);
+    c.add_to_particles(p, fluid, false);
+    for (std::size_t r = 0; r < p.size(); ++r) fx[r] = p.fx[r];
+    return fx;
+  };
+  const std::vector<double> dense = drag_after_resort(1), sparse = drag_after_resort(1000003);
+  EXPECT_EQ(dense, sparse);
+  EXPECT_NE(dense[0], 0.0);
+  for (const std::int64_t stride : {1, 1000003}) {
+    FluidSolver fluid(small_fluid({4, 3, 5}, L, {0.01, 0, 0}));
+    fluid.initialise_simple_shear();
+    ParticleSet p = random_suspension(L, 50, 5, 1e-3);
+    for (std::size_t r = 0; r < p.size(); ++r) p.id[r] = stride * static_cast<std::int64_t>(r);
+    FluidParticleCoupling c(fluid.grid(), fluid.params());
+    c.to_fluid(p, fluid);
+    ParticleSet q = p;
+    q.id[3] = -5;  // never seen
+    try {
+      c.add_to_particles(q, fluid, false);
+      ADD_FAILURE() << "an unknown id was accepted";
+    } catch (const RuntimeFailure& e) {
+      EXPECT_NE(std::string(e.what()).find("particle id -5 unknown"), std::string::npos) << e.what();
+    }
+    ParticleSet twice = p;
+    twice.id[4] = twice.id[5];
+    FluidParticleCoupling c2(fluid.grid(), fluid.params());
+    c2.to_fluid(twice, fluid);
+    std::swap(twice.id[0], twice.id[1]);  // a re-sort, so the rows must be followed
+    EXPECT_THROW(c2.add_to_particles(twice, fluid, false), RuntimeFailure);
+  }
+}
+
 TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {
   // One particle deep inside one cell: beta_r = beta(a, |u_e,c - u_p,c|, eps_c) and
   // n beta = beta_r / V_c; the drag is beta_r (u_e(x_r) - u_r).

@@ -95,18 +95,42 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
   const std::size_t n = p.owned();
   if (ids_.size() != n) return;  // a new set: nothing to carry over (checked by the callers)
   if (std::equal(ids_.begin(), ids_.end(), p.id.begin())) return;
-  std::unordered_map<std::int64_t, std::size_t> row;
-  row.reserve(n);
-  for (std::size_t r = 0; r < n; ++r)
-    if (!row.emplace(ids_[r], r).second)
-      throw RuntimeFailure("fluid-particle coupling: particle ids are not unique, cannot follow a re-sort");
+  const auto not_unique = [] {
+    return RuntimeFailure("fluid-particle coupling: particle ids are not unique, cannot follow a re-sort");
+  };
+  const auto unknown = [](std::int64_t id) {
+    return RuntimeFailure(fmt::format("fluid-particle coupling: particle id {} unknown since the last coupling "
+                                      "(call to_fluid after inserting particles)", id));
+  };
   std::vector<std::size_t> from(n);
-  for (std::size_t r = 0; r < n; ++r) {
-    const auto it = row.find(p.id[r]);
-    if (it == row.end())
-      throw RuntimeFailure(fmt::format("fluid-particle coupling: particle id {} unknown since the last coupling "
-                                       "(call to_fluid after inserting particles)", p.id[r]));
-    from[r] = it->second;
+  const auto [lo, hi] = std::minmax_element(ids_.begin(), ids_.end());
+  constexpr std::size_t kNone = ~std::size_t{0};
+  if (static_cast<std::uint64_t>(*hi - *lo) < 4 * static_cast<std::uint64_t>(n)) {
+    // Dense ids (0..N-1, or a rank's share of them): a table by id instead of a hash map; it
+    // runs after every neighbour build of a resolved run.
+    const std::int64_t base = *lo;
+    std::vector<std::size_t> row(static_cast<std::size_t>(*hi - *lo) + 1, kNone);
+    for (std::size_t r = 0; r < n; ++r) {
+      std::size_t& slot = row[static_cast<std::size_t>(ids_[r] - base)];
+      if (slot != kNone) throw not_unique();
+      slot = r;
+    }
+    for (std::size_t r = 0; r < n; ++r) {
+      const std::int64_t id = p.id[r];
+      const std::size_t at = id >= base && id <= *hi ? row[static_cast<std::size_t>(id - base)] : kNone;
+      if (at == kNone) throw unknown(id);
+      from[r] = at;
+    }
+  } else {
+    std::unordered_map<std::int64_t, std::size_t> row;
+    row.reserve(n);
+    for (std::size_t r = 0; r < n; ++r)
+      if (!row.emplace(ids_[r], r).second) throw not_unique();
+    for (std::size_t r = 0; r < n; ++r) {
+      const auto it = row.find(p.id[r]);
+      if (it == row.end()) throw unknown(p.id[r]);
+      from[r] = it->second;
+    }
   }
   permute(beta_, from);
   permute3(drag_sum_, from);
