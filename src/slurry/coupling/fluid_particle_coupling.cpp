@@ -180,7 +180,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
       share_radius_.assign(n, -1.0);
       share_slack_.assign(n, Vec3{-1.0, -1.0, -1.0});
     }
-    const double* acc[3] = {drag_sum_[0].data(), drag_sum_[1].data(), drag_sum_[2].data()};
+    double* acc[3] = {drag_sum_[0].data(), drag_sum_[1].data(), drag_sum_[2].data()};
     constexpr std::size_t kW = 7;  // per cell: the drag (3), the solid volume, the solid momentum (3)
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t k = 0; k < n_chunks; ++k) {
@@ -207,6 +207,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
       for (std::size_t r = ch.begin; r < ch.end; ++r) {
         if (have_interval) {
           const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
+          acc[0][r] = acc[1][r] = acc[2][r] = 0.0;  // the sums of the interval that starts now
           total += f;
           for (const CellShare& c : shares_.of(r)) {
             double* s = ch.at(c.cell, kW);
@@ -440,10 +441,12 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   fluid.set_phase_fields(eps_, n_beta_, u_p_);
   fluid.set_body_force(body_force_);
 
-  // New interval. The sampled rows are written by the next sampling before they are read.
-  ids_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
+  // New interval (the drag sums were reset as they were read, with the interval above). The
+  // sampled rows are written by the next sampling before they are read. ids_ already equals p.id
+  // where the set is the same (follow_ids).
+  if (ids_.size() != n) ids_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
   for (int d = 0; d < 3; ++d) {
-    drag_sum_[d].assign(n, 0.0);
+    if (!have_interval) drag_sum_[d].assign(n, 0.0);
     buoyancy_[d].resize(n);
     fluid_velocity_[d].resize(n);
   }
