@@ -20,9 +20,11 @@ namespace slurry {
 
 struct ParticleChunk {
   std::size_t begin = 0, end = 0;      // its rows [begin, end)
-  std::vector<CellShare> share;        // its rows' new shares, row after row
-  std::vector<std::size_t> row_end;    // row begin + q ends at share[row_end[q]]
-  std::size_t base = 0;                // where its shares start in the concatenated rows
+  std::vector<std::size_t> row_length;  // of each of its new rows
+  std::vector<char> recomputed;          // row q recomputed (1) or kept (0)
+  std::vector<CellShare> share;          // the recomputed rows' shares, row after row
+  std::size_t count = 0;                 // shares in its new rows
+  std::size_t base = 0;                  // where its rows start in the concatenated rows
   std::vector<double> sums;            // `width` sums per cell
   Vec3 particle_total;                 // sum of its particles' interval drag
 
