@@ -182,98 +182,106 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     }
     double* acc[3] = {drag_sum_[0].data(), drag_sum_[1].data(), drag_sum_[2].data()};
     constexpr std::size_t kW = 7;  // per cell: the drag (3), the solid volume, the solid momentum (3)
-    // Pass A per chunk: the interval's drag from the old rows; which rows are kept and how long
-    // each new row is (a recomputed row goes to the chunk's own buffer).
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-    for (std::size_t k = 0; k < n_chunks; ++k) {
-      ParticleChunk& ch = chunks_[k];
-      ch.share.clear();
-      ch.row_length.resize(ch.end - ch.begin);
-      ch.recomputed.resize(ch.end - ch.begin);
-      ch.open_sums(nc, kW);
-      Vec3 total{};
-      std::size_t count = 0;
-      for (std::size_t r = ch.begin; r < ch.end; ++r) {
-        if (have_interval) {
-          const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
-          acc[0][r] = acc[1][r] = acc[2][r] = 0.0;  // the sums of the interval that starts now
-          total += f;
-          for (const CellShare& c : shares_.of(r)) {
-            double* s = ch.at(c.cell, kW);
-            s[0] += c.fraction * f.x;
-            s[1] += c.fraction * f.y;
-            s[2] += c.fraction * f.z;
-          }
-        }
-        const Vec3 x = p.position(r);
-        const double a = p.radius[r];
-        const Vec3 d = x - share_position_[r], slack = share_slack_[r];
-        const std::size_t q = r - ch.begin;
-        if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
-            std::abs(d.z) < slack.z) {
-          ch.row_length[q] = shares_.of(r).size();
-          ch.recomputed[q] = 0;
-        } else {
-          const std::size_t before = ch.share.size();
-          divided_shares(g, x, a, ch.share, share_slack_[r]);
-          share_position_[r] = x;
-          share_radius_[r] = a;
-          ch.row_length[q] = ch.share.size() - before;
-          ch.recomputed[q] = 1;
-        }
-        count += ch.row_length[q];
-      }
-      ch.particle_total = total;
-      ch.count = count;
-    }
-    std::size_t shares_total = 0;
-    for (ParticleChunk& ch : chunks_) {
-      ch.base = shares_total;
-      shares_total += ch.count;
-      particle_total += ch.particle_total;
-    }
-    // Pass B per chunk: the new rows written in place (kept or recomputed), their solid volume
-    // and momentum.
     ParticleCellShares& out = shares_scratch_;
-    out.offset.resize(n + 1);
-    out.offset[0] = 0;
-    out.share.resize(shares_total);
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-    for (std::size_t k = 0; k < n_chunks; ++k) {
-      ParticleChunk& ch = chunks_[k];
-      std::size_t at = ch.base, fresh = 0;
-      for (std::size_t r = ch.begin; r < ch.end; ++r) {
-        const std::size_t q = r - ch.begin, len = ch.row_length[q];
-        const CellShare* row = ch.recomputed[q] ? ch.share.data() + fresh : shares_.of(r).data();
-        if (ch.recomputed[q]) fresh += len;
-        const double vp = sphere_volume(p.radius[r]);
-        const Vec3 u = p.velocity(r);
-        for (std::size_t m = 0; m < len; ++m) {
-          const CellShare c = row[m];
-          out.share[at + m] = c;
-          const double w = c.fraction * vp;
-          double* s = ch.at(c.cell, kW);
-          s[3] += w;  // as solid_volume_per_cell
-          s[4] += w * u.x;  // Eq. (21)'s numerator
-          s[5] += w * u.y;
-          s[6] += w * u.z;
-        }
-        at += len;
-        out.offset[r + 1] = at;
-      }
-    }
-    // The chunks' sums, per cell in chunk order.
     double* vsol = solid_volume_.data();
     Vec3* mom = u_p_.data();
     Vec3* dcell = drag_sum_cell_.data();
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-    for (std::size_t c = 0; c < nc; ++c)
-      for (ParticleChunk& ch : chunks_) {
-        const double* s = ch.at(static_cast<std::uint32_t>(c), kW);
-        dcell[c] += Vec3{s[0], s[1], s[2]};
-        vsol[c] += s[3];
-        mom[c] += Vec3{s[4], s[5], s[6]};
+    // One parallel region, three passes (a fork per pass costs a wake-up of the team under
+    // OMP_WAIT_POLICY=passive, ./run's default).
+#pragma omp parallel if (n >= kParallelThreshold)
+    {
+      // Pass A per chunk: the interval's drag from the old rows; which rows are kept and how long
+      // each new row is (a recomputed row goes to the chunk's own buffer).
+#pragma omp for schedule(static)
+      for (std::size_t k = 0; k < n_chunks; ++k) {
+        ParticleChunk& ch = chunks_[k];
+        ch.share.clear();
+        ch.row_length.resize(ch.end - ch.begin);
+        ch.recomputed.resize(ch.end - ch.begin);
+        ch.open_sums(nc, kW);
+        Vec3 total{};
+        std::size_t count = 0;
+        for (std::size_t r = ch.begin; r < ch.end; ++r) {
+          if (have_interval) {
+            const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
+            acc[0][r] = acc[1][r] = acc[2][r] = 0.0;  // the sums of the interval that starts now
+            total += f;
+            for (const CellShare& c : shares_.of(r)) {
+              double* s = ch.at(c.cell, kW);
+              s[0] += c.fraction * f.x;
+              s[1] += c.fraction * f.y;
+              s[2] += c.fraction * f.z;
+            }
+          }
+          const Vec3 x = p.position(r);
+          const double a = p.radius[r];
+          const Vec3 d = x - share_position_[r], slack = share_slack_[r];
+          const std::size_t q = r - ch.begin;
+          if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
+              std::abs(d.z) < slack.z) {
+            ch.row_length[q] = shares_.of(r).size();
+            ch.recomputed[q] = 0;
+          } else {
+            const std::size_t before = ch.share.size();
+            divided_shares(g, x, a, ch.share, share_slack_[r]);
+            share_position_[r] = x;
+            share_radius_[r] = a;
+            ch.row_length[q] = ch.share.size() - before;
+            ch.recomputed[q] = 1;
+          }
+          count += ch.row_length[q];
+        }
+        ch.particle_total = total;
+        ch.count = count;
       }
+#pragma omp single
+      {
+        std::size_t shares_total = 0;
+        for (ParticleChunk& ch : chunks_) {
+          ch.base = shares_total;
+          shares_total += ch.count;
+          particle_total += ch.particle_total;
+        }
+        out.offset.resize(n + 1);
+        out.offset[0] = 0;
+        out.share.resize(shares_total);
+      }
+      // Pass B per chunk: the new rows written in place (kept or recomputed), their solid volume
+      // and momentum.
+#pragma omp for schedule(static)
+      for (std::size_t k = 0; k < n_chunks; ++k) {
+        ParticleChunk& ch = chunks_[k];
+        std::size_t at = ch.base, fresh = 0;
+        for (std::size_t r = ch.begin; r < ch.end; ++r) {
+          const std::size_t q = r - ch.begin, len = ch.row_length[q];
+          const CellShare* row = ch.recomputed[q] ? ch.share.data() + fresh : shares_.of(r).data();
+          if (ch.recomputed[q]) fresh += len;
+          const double vp = sphere_volume(p.radius[r]);
+          const Vec3 u = p.velocity(r);
+          for (std::size_t m = 0; m < len; ++m) {
+            const CellShare c = row[m];
+            out.share[at + m] = c;
+            const double w = c.fraction * vp;
+            double* s = ch.at(c.cell, kW);
+            s[3] += w;  // as solid_volume_per_cell
+            s[4] += w * u.x;  // Eq. (21)'s numerator
+            s[5] += w * u.y;
+            s[6] += w * u.z;
+          }
+          at += len;
+          out.offset[r + 1] = at;
+        }
+      }
+      // The chunks' sums, per cell in chunk order.
+#pragma omp for schedule(static)
+      for (std::size_t c = 0; c < nc; ++c)
+        for (ParticleChunk& ch : chunks_) {
+          const double* s = ch.at(static_cast<std::uint32_t>(c), kW);
+          dcell[c] += Vec3{s[0], s[1], s[2]};
+          vsol[c] += s[3];
+          mom[c] += Vec3{s[4], s[5], s[6]};
+        }
+    }  // omp parallel
     std::swap(shares_, shares_scratch_);
     // The cells this rank's particles touch (before the sum over ranks): the drag table's cells.
     holds_solid_.resize(nc);
