@@ -348,33 +348,36 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   }
   beta_table_.assign(kTabulatedRadii * nc, -1.0);  // -1: not evaluated (no particle of this rank there)
   const auto table_size = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(n_radii) * nc);
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::ptrdiff_t m = 0; m < table_size; ++m) {
-    const std::size_t k = static_cast<std::size_t>(m) / nc, c = static_cast<std::size_t>(m) % nc;
-    if (holds_solid_[c]) beta_table_[k * nc + c] = di_felice_beta(radii[k], slip[c], eps_[c], rho_, eta_);
-  }
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t k = 0; k < n_chunks; ++k) {
-    ParticleChunk& ch = chunks_[k];
-    ch.open_sums(nc, 1);
-    for (std::size_t r = ch.begin; r < ch.end; ++r) {
-      const double a = p.radius[r];
-      int slot = 0;
-      while (slot < n_radii && radii[slot] != a) ++slot;
-      const double* tab = slot < n_radii ? beta_table_.data() + static_cast<std::size_t>(slot) * nc : nullptr;
-      double b = 0.0;
-      for (const CellShare& s : shares_.of(r)) {
-        const double bcell = tab ? tab[s.cell] : di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
-        const double bc = s.fraction * bcell;
-        b += bc;
-        *ch.at(s.cell, 1) += bc;
-      }
-      beta_[r] = b;
+#pragma omp parallel if (n >= kParallelThreshold)  // one region, three passes (as above)
+  {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t m = 0; m < table_size; ++m) {
+      const std::size_t k = static_cast<std::size_t>(m) / nc, c = static_cast<std::size_t>(m) % nc;
+      if (holds_solid_[c]) beta_table_[k * nc + c] = di_felice_beta(radii[k], slip[c], eps_[c], rho_, eta_);
     }
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < n_chunks; ++k) {
+      ParticleChunk& ch = chunks_[k];
+      ch.open_sums(nc, 1);
+      for (std::size_t r = ch.begin; r < ch.end; ++r) {
+        const double a = p.radius[r];
+        int slot = 0;
+        while (slot < n_radii && radii[slot] != a) ++slot;
+        const double* tab = slot < n_radii ? beta_table_.data() + static_cast<std::size_t>(slot) * nc : nullptr;
+        double b = 0.0;
+        for (const CellShare& s : shares_.of(r)) {
+          const double bcell = tab ? tab[s.cell] : di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
+          const double bc = s.fraction * bcell;
+          b += bc;
+          *ch.at(s.cell, 1) += bc;
+        }
+        beta_[r] = b;
+      }
+    }
+#pragma omp for schedule(static)
+    for (std::size_t c = 0; c < nc; ++c)
+      for (ParticleChunk& ch : chunks_) n_beta_[c] += *ch.at(static_cast<std::uint32_t>(c), 1);
   }
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t c = 0; c < nc; ++c)
-    for (ParticleChunk& ch : chunks_) n_beta_[c] += *ch.at(static_cast<std::uint32_t>(c), 1);
   // 1'. No DEM step since the last coupling (first coupling, or particles inserted): the
   //     instantaneous drag at the coupling, with the new shares and beta.
   if (!have_interval) {
