@@ -2,7 +2,7 @@
 // Matrix-free preconditioned conjugate gradient on the fluid grid, shared by the pressure
 // projection and the implicit momentum predictor. The operator is a callable
 // apply(p, q): q = A p on the unknowns (it may fill p's halo first); the preconditioner is the
-// inverse diagonal (Jacobi). Unknowns are the owned (i, j) and k in [k_begin, k_end); entries
+// inverse diagonal (Jacobi), or a callable (preconditioned_cg_with). Unknowns are the owned (i, j) and k in [k_begin, k_end); entries
 // outside stay untouched. Stopping: max|b - A x| <= threshold (the max norm, because mass
 // conservation is judged cell by cell). Dot products and norms go through FluidGrid::sum/max,
 // i.e. through the global reductions.
@@ -70,6 +70,55 @@ KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&
       w.z[c] = inv_diag[c] * w.r[c];
       return w.r[c] * w.z[c];
     });
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c] + beta * w.p[c]; });
+  }
+  st.iterations = std::min(st.iterations, max_iterations);
+  st.converged = false;
+  return st;
+}
+
+// The same iteration with any symmetric positive definite preconditioner M: precondition(r, z)
+// sets z = M^-1 r on the unknowns and returns the global sum of r z over them (collective on a
+// brick, like FluidGrid::sum). The pressure's z-line preconditioner (line_pressure_solver.hpp)
+// uses it; preconditioned_cg above stays the Jacobi one, its updates fused into the reductions.
+// A non-finite rz or p q (NaN input, a singular M) ends the loop unconverged.
+template <class Apply, class Precondition>
+KrylovStats preconditioned_cg_with(const FluidGrid& g, int k_begin, int k_end, Apply&& apply,
+                                   Precondition&& precondition, const std::vector<double>& b,
+                                   std::vector<double>& x, double threshold, int max_iterations,
+                                   KrylovWork& w) {
+  KrylovStats st;
+  st.threshold = threshold;
+  if (w.r.size() != g.storage_size()) w.resize(g.storage_size());
+  // r = b - A x
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = x[c]; });
+  apply(w.p, w.q);
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.r[c] = b[c] - w.q[c]; });
+  st.residual = std::max(0.0, g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); }));
+  if (!(st.residual > threshold)) {
+    st.converged = std::isfinite(st.residual);
+    return st;
+  }
+  double rz = precondition(w.r, w.z);
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c]; });
+  for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
+    if (!(rz > 0) || !std::isfinite(rz)) break;  // M not SPD on r, or NaN: not converged
+    apply(w.p, w.q);
+    const double pq = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.p[c] * w.q[c]; });
+    if (!(pq > 0)) break;  // breakdown (or NaN): report not converged
+    const double alpha = rz / pq;
+    st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) {
+      x[c] += alpha * w.p[c];
+      w.r[c] -= alpha * w.q[c];
+      return std::abs(w.r[c]);
+    });
+    if (st.residual <= threshold) {
+      st.converged = true;
+      return st;
+    }
+    const double rz_new = precondition(w.r, w.z);
     const double beta = rz_new / rz;
     rz = rz_new;
     g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c] + beta * w.p[c]; });

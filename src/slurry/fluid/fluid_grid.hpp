@@ -84,6 +84,9 @@ class FluidGrid {
   bool bottom_wall() const { return neighbour_[2][0] < 0; }  // local k = -1 is the ghost below z = 0
   bool top_wall() const { return neighbour_[2][1] < 0; }     // local k = nz is the ghost above z = Lz
   const Comm* comm() const { return comm_; }
+  // Whether for_each, sum and max run on OpenMP threads (a grid of at least 16384 cells):
+  // loops of their own (the pressure's line sweeps) follow the same rule.
+  bool parallel() const { return parallel_; }
 
   std::vector<double> make_field(double value = 0.0) const { return std::vector<double>(storage_, value); }
 

@@ -11,6 +11,7 @@
 #include "slurry/domain/decomposition.hpp"
 #include "slurry/fluid/boundary_conditions.hpp"
 #include "slurry/fluid/convection.hpp"
+#include "slurry/fluid/line_pressure_solver.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
 
@@ -99,7 +100,7 @@ FluidGrid rank_part(const FluidGrid& whole, const Comm& comm, const FluidParams&
 FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver, const Comm& comm)
     : params_((validate(params), params)), whole_grid_(params.box_size, params.cells),
       grid_(rank_part(whole_grid_, comm, params, parts_)),
-      pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<JacobiPcgPressureSolver>()) {
+      pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<LinePcgPressureSolver>()) {
   const std::size_t n = grid_.storage_size();
   make_uniform(f_, n);
   eta_extra_.assign(n, 0.0);
