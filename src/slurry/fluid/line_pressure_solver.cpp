@@ -75,6 +75,7 @@ void LinePcgPressureSolver::set_coefficients(const FluidGrid& grid, const std::a
   const int nzw = grid.nz_whole();
   plane_b_.assign(static_cast<std::size_t>(nzw), 0.0);
   plane_s_.assign(static_cast<std::size_t>(nzw), 0.0);
+  plane_c_.assign(static_cast<std::size_t>(grid.nz()), 0.0);
   plane_active_ = false;
   if (!plane_correction_) return;
   for (int k = 0; k < grid.nz(); ++k) {
@@ -90,9 +91,10 @@ void LinePcgPressureSolver::set_coefficients(const FluidGrid& grid, const std::a
       plane_active_ = false;
 }
 
-// z += R^T A_c^+ R r (the header). (A_c y)_K = G_{K+1} - G_K with the flux G_K = B_K (y_{K-1} - y_K)
-// up through face K, G_0 = 0 at the bottom wall: G_{K+1} = sum_{m <= K} s_m, y_{K+1} = y_K - G_{K+1} / B_{K+1}.
-void LinePcgPressureSolver::plane_correction(const std::vector<double>& r, std::vector<double>& z) {
+// c = R^T A_c^+ R r (the header), one value per local layer into plane_c_. (A_c y)_K =
+// G_{K+1} - G_K with the flux G_K = B_K (y_{K-1} - y_K) up through face K, G_0 = 0 at the bottom
+// wall: G_{K+1} = sum_{m <= K} s_m, y_{K+1} = y_K - G_{K+1} / B_{K+1}.
+void LinePcgPressureSolver::plane_correction(const std::vector<double>& r) {
   const FluidGrid& g = *grid_;
   const int nx = g.nx(), ny = g.ny(), nz = g.nz(), nzw = g.nz_whole(), k0 = g.k_offset();
   std::vector<double>& s = plane_s_;
@@ -119,35 +121,64 @@ void LinePcgPressureSolver::plane_correction(const std::vector<double>& r, std::
     if (K + 1 < nzw) y -= flux / plane_b_[static_cast<std::size_t>(K + 1)];
   }
   const double y_mean = y_sum / nzw;
-  g.for_each(0, nz, [&](int, int, int k, std::size_t P) { z[P] += s[static_cast<std::size_t>(k0 + k)] - y_mean; });
+  for (int k = 0; k < nz; ++k) plane_c_[static_cast<std::size_t>(k)] = s[static_cast<std::size_t>(k0 + k)] - y_mean;
 }
+
+namespace {
+
+// The substitutions on n consecutive entries of a layer (columns side by side: the x-halo
+// entries between the rows ride along, their m and 1/d being 0). Distinct restrict pointers per
+// layer, so the loops vectorise.
+void forward_layer(double* __restrict y, const double* __restrict r, const double* __restrict m,
+                   const double* __restrict y_below, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) y[i] = r[i] + m[i] * y_below[i];
+}
+
+// z_k = y_k / d_k + m_{k+1} z_{k+1} on the lines' solution; the stored z carries the plane
+// correction (c_k, c_above), taken off the layer above before it enters the recurrence.
+void backward_layer(double* __restrict z, const double* __restrict inv_piv, const double* __restrict m_above,
+                    const double* __restrict z_above, double c, double c_above, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) z[i] = z[i] * inv_piv[i] + m_above[i] * (z_above[i] - c_above) + c;
+}
+
+}  // namespace
 
 double LinePcgPressureSolver::apply_preconditioner(const std::vector<double>& r, std::vector<double>& z) {
   const FluidGrid& g = *grid_;
-  const int nx = g.nx(), ny = g.ny(), nz = g.nz();
+  const int nz = g.nz();
   const std::size_t sz = g.stride(2);
-  const double* m = m_.data();
-  const double* ip = inv_piv_.data();
+  if (plane_active_)
+    plane_correction(r);  // sets plane_c_
+  else
+    std::fill(plane_c_.begin(), plane_c_.end(), 0.0);
+  // The owned entries of a layer lie in [first, first + span) (the x-halo entries between the
+  // rows included); blocks of it are independent.
+  const std::size_t first = g.index(0, 0, 0), span = g.index(g.nx() - 1, g.ny() - 1, 0) - first + 1;
+  constexpr std::size_t kBlock = 256;
+  const long blocks = static_cast<long>((span + kBlock - 1) / kBlock);
   const double* rr = r.data();
   double* zz = z.data();
-  // Per column: L y = r downwards (y in z), then D L^T z = y upwards; the i-rows of a layer
-  // are independent, so the inner loop runs along x.
+  const double* m = m_.data();
+  const double* ip = inv_piv_.data();
+  const double* pc = plane_c_.data();
 #pragma omp parallel for schedule(static) if (g.parallel())
-  for (int j = 0; j < ny; ++j) {
-    const std::size_t row0 = g.index(0, j, 0);
-    for (int i = 0; i < nx; ++i) zz[row0 + i] = rr[row0 + i];
+  for (long b = 0; b < blocks; ++b) {
+    const std::size_t lo = first + static_cast<std::size_t>(b) * kBlock;
+    const std::size_t n = std::min(kBlock, first + span - lo);
+    // L y = r downwards (y in z) ...
+    for (std::size_t i = 0; i < n; ++i) zz[lo + i] = rr[lo + i];
     for (int k = 1; k < nz; ++k) {
-      const std::size_t row = row0 + sz * static_cast<std::size_t>(k);
-      for (int i = 0; i < nx; ++i) zz[row + i] = rr[row + i] + m[row + i] * zz[row + i - sz];
+      const std::size_t at = lo + sz * static_cast<std::size_t>(k);
+      forward_layer(zz + at, rr + at, m + at, zz + at - sz, n);
     }
-    const std::size_t top = row0 + sz * static_cast<std::size_t>(nz - 1);
-    for (int i = 0; i < nx; ++i) zz[top + i] *= ip[top + i];
+    // ... then D L^T z = y upwards, adding the plane correction.
+    const std::size_t top = lo + sz * static_cast<std::size_t>(nz - 1);
+    for (std::size_t i = 0; i < n; ++i) zz[top + i] = zz[top + i] * ip[top + i] + pc[nz - 1];
     for (int k = nz - 2; k >= 0; --k) {
-      const std::size_t row = row0 + sz * static_cast<std::size_t>(k);
-      for (int i = 0; i < nx; ++i) zz[row + i] = zz[row + i] * ip[row + i] + m[row + i + sz] * zz[row + i + sz];
+      const std::size_t at = lo + sz * static_cast<std::size_t>(k);
+      backward_layer(zz + at, ip + at, m + at + sz, zz + at + sz, pc[k], pc[k + 1], n);
     }
   }
-  if (plane_active_) plane_correction(r, z);
   return g.sum(0, nz, [&](int, int, int, std::size_t P) { return r[P] * z[P]; });
 }
 

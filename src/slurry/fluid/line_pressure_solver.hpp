@@ -53,8 +53,9 @@ class LinePcgPressureSolver final : public PressureSolver {
   std::string name() const override { return plane_correction_ ? "zline-plane-pcg" : "zline-pcg"; }
 
   // z = M^-1 r on the owned cells (forward and backward substitution per column), plus the
-  // plane correction where it is on; returns the global sum of r z. Entries outside the owned
-  // cells are not read or written.
+  // plane correction where it is on; returns the global sum of r z. Also writes z in the x-halo
+  // entries between a layer's rows (values of no meaning: M's factors are 0 there); no other
+  // halo entry is read or written.
   double apply_preconditioner(const std::vector<double>& r, std::vector<double>& z);
   // Whether the plane correction is in use (on, and every interior z-plane has a coupling > 0).
   bool plane_correction_active() const { return plane_active_; }
@@ -73,11 +74,12 @@ class LinePcgPressureSolver final : public PressureSolver {
   std::vector<double> m_;        // m_k at the cell's index (0 at k = 0 and where M is diagonal)
   std::vector<double> inv_piv_;  // 1 / d_k (0 where d_k = 0)
   std::vector<unsigned char> diagonal_only_;  // 1 in the runs where M is its diagonal
-  void plane_correction(const std::vector<double>& r, std::vector<double>& z);
+  void plane_correction(const std::vector<double>& r);
 
   bool plane_correction_ = true, plane_active_ = false;
   std::vector<double> plane_b_;    // B_K = sum over plane K of c_z / h_z^2 (whole-grid face K)
   std::vector<double> plane_s_;    // per whole-grid layer: sums of r, then the coarse solution
+  std::vector<double> plane_c_;    // per local layer: the correction R^T A_c^+ R r (0 when off)
   std::vector<double> rhs_;
   KrylovWork work_;
 };

@@ -48,7 +48,8 @@ class JacobiPcgPressureSolver final : public PressureSolver {
   KrylovWork work_;
 };
 
-// q = -div(c grad p) on the owned cells (fills p's halo first).
+// q = -div(c grad p) on the owned cells (fills p's halo first); q must not alias p or c. The
+// x-halo entries of q between the rows of a layer are overwritten with values of no meaning.
 void apply_negative_poisson(const FluidGrid& g, const std::array<std::vector<double>, 3>& c,
                             std::vector<double>& p, std::vector<double>& q);
 
