@@ -120,6 +120,14 @@ TEST(PressureLinePcg, DegenerateGridsOneCellAcrossAndTwoLayers) {
   compare_solvers({4, 3, 2}, {1.0, 1.0, 1.0}, 5u);
 }
 
+// A grid of at least 16384 cells: the sweeps, the factorisation and the stencil run on the
+// OpenMP threads (FluidGrid::parallel).
+TEST(PressureLinePcg, SolvesTheJacobiProblemsOnAThreadedGrid) {
+  ASSERT_TRUE(FluidGrid({1.0, 1.0, 1.0}, {32, 32, 20}).parallel());
+  const Iterations it = compare_solvers({32, 32, 20}, {1.0, 1.0, 0.6}, 13u);
+  EXPECT_LE(it.lines_planes, it.jacobi);
+}
+
 // M^-1 (M r) = r to round-off: the Thomas factorisation is exact.
 TEST(PressureLinePcg, PreconditionerInvertsTheLineOperator) {
   for (const std::array<int, 3> cells : {std::array<int, 3>{7, 7, 33}, std::array<int, 3>{3, 5, 7},

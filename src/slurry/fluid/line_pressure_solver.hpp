@@ -2,10 +2,10 @@
 // The pressure projection's CG (Eq. (1) enforced through the pressure, docs/physics_fluid.md §3)
 // preconditioned by z-lines: M holds the operator's couplings along z within each (i, j) column
 // and, on the diagonal, the whole diagonal of -div(c grad) (the x, y parts as JacobiPcgPressureSolver
-// builds them). Why: the grids of the paper are long between the walls (7 x 7 x 33 cells) and
-// short across the periodic x, y, so the slow modes of Jacobi-PCG are the smooth z-profiles; M
-// solves them exactly per column, leaving CG the x, y coupling (see the plane correction
-// below for the rest).
+// builds them), plus a coarse correction on the x-y-plane means (below). Why: the grids of the
+// paper are long between the walls (7 x 7 x 33 cells) and short across the periodic x, y, so the
+// slow modes of Jacobi-PCG are smooth in z (97 iterations per solve in the Table I bench); M
+// takes the z-couplings exactly, the plane correction the modes M cannot (41 iterations).
 //
 // M per column, rows k = 0 .. nz-1 of the local grid, b_k = c_z(k) / h_z^2 the coupling through
 // the z-face below cell k (k >= 1):
@@ -13,15 +13,16 @@
 // e_k = the x, y part of the diagonal, plus, at k = 0 and k = nz-1, the coupling through the
 // face to the halo layer (0 at a wall; on a brick of a distributed run the face to the
 // neighbouring brick: M drops that coupling but keeps it on the diagonal, i.e. block
-// line-Jacobi, so M stays SPD and needs no communication). M is a principal block of the SPD
-// matrix (when every e_k > 0) and diagonally dominant; a run of cells linked by b > 0 whose e are
-// all 0 (no x, y coupling at all, a column cut off from the rest) would make M singular, and M is
-// its diagonal there (the Jacobi one, inverse 0 where the diagonal is 0).
+// line-Jacobi, needing no communication). M is symmetric and weakly diagonally dominant, so
+// positive definite on every run of cells linked by b > 0 that has some e_k > 0; a run whose e
+// are all 0 (no x, y coupling at all: a column cut off from the rest) would make M singular, and
+// M is its diagonal there (the Jacobi one, inverse 0 where the diagonal is 0).
 //
 // Plane correction. M alone leaves one family of slow modes: those constant over each x-y
 // plane and smooth in z. For them the x, y couplings of the operator cancel while M keeps the
 // x, y part of the diagonal, ~4/h^2, against a z-eigenvalue ~(pi/n_z)^2/h^2: the condition number
-// stays that of Jacobi (measured 104 -> 85 iterations on the Table I grid). The preconditioner
+// stays that of Jacobi (the lines alone: 96.5 -> 78.6 iterations per solve in the Table I
+// bench, 104 -> 85 on the unit test's random problem on that grid). The preconditioner
 // therefore adds the exact solve on the plane means, the additive two-level form
 //     M^-1 + R^T A_c^+ R,   R = sum over each x-y plane, A_c = R A R^T,
 // A_c the 1-D Neumann operator of the plane-summed z-couplings B_K (the x, y parts cancel
