@@ -193,6 +193,31 @@ TEST(PressureLinePcg, ColumnCutOffInXAndYStaysNonsingular) {
   }
 }
 
+// A closed z-face plane splits the problem in two (each half needs a zero-mean right-hand
+// side); the plane correction, whose 1-D problem would split too, is off, and the lines converge.
+TEST(PressureLinePcg, ClosedPlaneTurnsThePlaneCorrectionOff) {
+  const FluidGrid g({1.0, 1.0, 1.0}, {3, 4, 6});
+  std::mt19937 rng(31);
+  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
+  for (int j = -1; j <= g.ny(); ++j)
+    for (int i = -1; i <= g.nx(); ++i) c[2][g.index(i, j, 3)] = 0.0;
+  std::vector<double> f = random_rhs(g, rng);
+  double lower = 0.0, upper = 0.0;
+  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { (k < 3 ? lower : upper) += f[P]; });
+  const double half = static_cast<double>(g.owned_cells()) / 2;
+  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { f[P] -= (k < 3 ? lower : upper) / half; });
+  LinePcgPressureSolver line;
+  const double threshold = 1e-12 * max_abs(g, f);
+  const Solved s = solve_with(line, g, c, f, threshold);
+  EXPECT_FALSE(line.plane_correction_active());
+  EXPECT_TRUE(s.stats.converged);
+  EXPECT_LE(residual(g, c, s.x, f), threshold);
+  LinePcgPressureSolver open;
+  const Coefficients c_open = random_coefficients(g, rng, 0.2, 1.0);
+  open.set_coefficients(g, c_open);
+  EXPECT_TRUE(open.plane_correction_active());
+}
+
 // NaN in the right-hand side or the coefficients: not converged, and it returns.
 TEST(PressureLinePcg, NanIsNotConverged) {
   const FluidGrid g({1.0, 1.0, 1.0}, {3, 3, 5});

@@ -9,7 +9,9 @@
 // The discrete operator is the MAC one: (div c grad x)_P = sum_d [c_{P+e_d} (x_{P+e_d} - x_P)
 // - c_P (x_P - x_{P-e_d})] / h_d^2, c_P being the coefficient on the low face of cell P.
 //
-// A multigrid solver replaces JacobiPcgPressureSolver by implementing the same two calls.
+// Implementations: JacobiPcgPressureSolver (below) and the default, LinePcgPressureSolver
+// (line_pressure_solver.hpp: z-lines plus a plane-mean correction); a multigrid solver would
+// implement the same two calls.
 #include <array>
 #include <memory>
 #include <string>
