@@ -17,8 +17,10 @@
 #include "slurry/core/error.hpp"
 #include "slurry/coupling/drag.hpp"
 #include "slurry/coupling/fluid_particle_coupling.hpp"
+#include "slurry/coupling/fluid_sampling_lanes.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
 #include "slurry/coupling/prescribed_flow.hpp"
+#include "slurry/interactions/pair_forces.hpp"
 #include "slurry/coupling/void_fraction.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/particles/integrator.hpp"
@@ -719,6 +721,59 @@ TEST(CouplingExchange, RowsFollowTheIdsDenseOrSparseAndRefuseUnknownOrRepeatedId
     std::swap(twice.id[0], twice.id[1]);  // a re-sort, so the rows must be followed
     EXPECT_THROW(c2.add_to_particles(twice, fluid, false), RuntimeFailure);
   }
+}
+
+TEST(FluidSampling, PackedFluidVelocityIsVelocityAtAtEveryWidth) {
+  // sample_fluid_velocity (several particles per register) against FluidSolver::velocity_at on a
+  // nonuniform field: every width the CPU has gives the scalar form's bits (lanes = 1, compiled
+  // without fused multiply-adds as they are); velocity_at compiled here may fuse (--preset native),
+  // so against it the bound is round-off. Centres inside, on faces, past the periodic faces (the
+  // wrapped path), beyond the walls (clamped), and row ranges that leave a scalar tail.
+  const Vec3 L{120e-6, 90e-6, 150e-6};
+  FluidSolver fluid(small_fluid({4, 3, 5}, L, {0.01, 0.002, 0}));
+  fluid.set_velocity_field([&](const Vec3& x) {
+    return Vec3{0.01 * x.z / L.z + 0.003 * std::sin(7e4 * x.x + 2e4 * x.y), 0.002 * std::cos(5e4 * x.z + 3e4 * x.x),
+                0.001 * std::sin(4e4 * x.y) * std::sin(M_PI * x.z / L.z)};
+  });
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> ux(-0.2, 1.2), uz(-0.1, 1.1);
+  const std::size_t n = 1003;
+  std::vector<double> x(n), y(n), z(n);
+  for (std::size_t r = 0; r < n; ++r) {
+    const bool inside = r % 5 != 0;
+    x[r] = (inside ? std::abs(ux(rng)) * 0.8 : ux(rng)) * L.x;
+    y[r] = (inside ? std::abs(ux(rng)) * 0.8 : ux(rng)) * L.y;
+    z[r] = uz(rng) * L.z;
+    if (r % 17 == 0) x[r] = 30e-6;  // on a face
+    if (r % 19 == 0) z[r] = 0.0;
+    if (r % 23 == 0) z[r] = L.z;
+  }
+  std::vector<double> sx(n), sy(n), sz(n);
+  sample_fluid_velocity(fluid, x.data(), y.data(), z.data(), 0, n, sx.data(), sy.data(), sz.data(), 1);
+  for (std::size_t r = 0; r < n; ++r) {
+    const Vec3 v = fluid.velocity_at({x[r], y[r], z[r]});
+    ASSERT_NEAR(sx[r], v.x, 1e-15 * 0.02) << r;
+    ASSERT_NEAR(sy[r], v.y, 1e-15 * 0.02) << r;
+    ASSERT_NEAR(sz[r], v.z, 1e-15 * 0.02) << r;
+  }
+  int widths = 0;
+  for (const int lanes : {2, 4, 8}) {
+    if (!packed_pair_lanes_available(lanes)) continue;
+    ++widths;
+    for (const std::size_t lo : {std::size_t{0}, std::size_t{3}}) {
+      std::vector<double> px(n, -1), py(n, -1), pz(n, -1);
+      sample_fluid_velocity(fluid, x.data(), y.data(), z.data(), lo, n, px.data(), py.data(), pz.data(), lanes);
+      for (std::size_t r = lo; r < n; ++r) {
+        ASSERT_EQ(px[r], sx[r]) << lanes << " lanes, row " << r;
+        ASSERT_EQ(py[r], sy[r]) << lanes << " lanes, row " << r;
+        ASSERT_EQ(pz[r], sz[r]) << lanes << " lanes, row " << r;
+      }
+      for (std::size_t r = 0; r < lo; ++r) ASSERT_EQ(px[r], -1.0) << "row outside [lo, hi) written";
+    }
+  }
+  EXPECT_GE(widths, 1);
+  EXPECT_THROW(sample_fluid_velocity(fluid, x.data(), y.data(), z.data(), 0, n, sx.data(), sy.data(), sz.data(), 3),
+               InputError);
 }
 
 TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {

@@ -11,6 +11,7 @@
 #include "slurry/core/error.hpp"
 #include "slurry/core/parallel.hpp"
 #include "slurry/coupling/drag.hpp"
+#include "slurry/coupling/fluid_sampling_lanes.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
 #include "slurry/coupling/particle_chunks.hpp"
 
@@ -494,18 +495,23 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
     buoyancy_[d].resize(n);
     fluid_velocity_[d].resize(n);
   }
+  // Blocks of rows; u_e(x_r), held until the next fluid step, several particles per register
+  // (coupling/fluid_sampling_lanes.hpp: velocity_at's bits).
+  constexpr std::size_t kBlock = 1024;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t r = 0; r < n; ++r) {
-    Vec3 d{};
-    for (const CellShare& s : shares_.of(r)) d += s.fraction * div_stress_[s.cell];
-    const Vec3 fb = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
-    const Vec3 ue = fluid.velocity_at(p.position(r));  // u_e(x_r), held until the next fluid step
-    buoyancy_[0][r] = fb.x;
-    buoyancy_[1][r] = fb.y;
-    buoyancy_[2][r] = fb.z;
-    fluid_velocity_[0][r] = ue.x;
-    fluid_velocity_[1][r] = ue.y;
-    fluid_velocity_[2][r] = ue.z;
+  for (std::size_t q = 0; q < blocks; ++q) {
+    const std::size_t r0 = q * kBlock, r1 = std::min(n, r0 + kBlock);
+    for (std::size_t r = r0; r < r1; ++r) {
+      Vec3 d{};
+      for (const CellShare& s : shares_.of(r)) d += s.fraction * div_stress_[s.cell];
+      const Vec3 fb = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
+      buoyancy_[0][r] = fb.x;
+      buoyancy_[1][r] = fb.y;
+      buoyancy_[2][r] = fb.z;
+    }
+    sample_fluid_velocity(fluid, p.x.data(), p.y.data(), p.z.data(), r0, r1, fluid_velocity_[0].data(),
+                          fluid_velocity_[1].data(), fluid_velocity_[2].data());
   }
   if (rotation) {
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)

@@ -1,0 +1,69 @@
+// u_e(x_r) at 2, 4 or 8 particles per register (fluid_sampling_lanes.hpp). The kernel,
+// fluid_sampling_lanes.inc, is included once per width, in a namespace with its vector types and,
+// for AVX2 and AVX-512, under a target pragma; which width runs is chosen at run time with the
+// pair kernel's (packed_pair_lanes). Built with -ffp-contract=off (CMakeLists.txt): no width may
+// fuse a multiply and an add that velocity_at rounds twice.
+#include "slurry/coupling/fluid_sampling_lanes.hpp"
+
+#include "slurry/core/error.hpp"
+#include "slurry/interactions/pair_forces.hpp"
+
+#pragma GCC diagnostic ignored "-Wpsabi"  // vector arguments of internal functions only
+
+namespace slurry {
+
+namespace {
+
+namespace lanes2 {
+constexpr int kW = 2;
+using V = double __attribute__((vector_size(8 * kW)));
+using L = long __attribute__((vector_size(8 * kW)));
+#include "slurry/coupling/fluid_sampling_lanes.inc"
+}  // namespace lanes2
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace lanes4 {
+constexpr int kW = 4;
+using V = double __attribute__((vector_size(8 * kW)));
+using L = long __attribute__((vector_size(8 * kW)));
+#include "slurry/coupling/fluid_sampling_lanes.inc"
+}  // namespace lanes4
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq")
+namespace lanes8 {
+constexpr int kW = 8;
+using V = double __attribute__((vector_size(8 * kW)));
+using L = long __attribute__((vector_size(8 * kW)));
+#include "slurry/coupling/fluid_sampling_lanes.inc"
+}  // namespace lanes8
+#pragma GCC pop_options
+
+void scalar_rows(const FluidSolver& fluid, const double* x, const double* y, const double* z, std::size_t lo,
+                 std::size_t hi, double* ux, double* uy, double* uz) {
+  for (std::size_t r = lo; r < hi; ++r) {
+    const Vec3 v = fluid.velocity_at({x[r], y[r], z[r]});
+    ux[r] = v.x;
+    uy[r] = v.y;
+    uz[r] = v.z;
+  }
+}
+
+}  // namespace
+
+void sample_fluid_velocity(const FluidSolver& fluid, const double* x, const double* y, const double* z,
+                           std::size_t lo, std::size_t hi, double* ux, double* uy, double* uz, int lanes) {
+  if (lanes == 0) lanes = packed_pair_lanes();
+  if (lanes != 1 && !packed_pair_lanes_available(lanes))
+    throw InputError("sample_fluid_velocity lanes", std::to_string(lanes), "1, or a width this CPU has");
+  if (hi <= lo) return;
+  const std::size_t whole = lanes > 1 ? lo + (hi - lo) / static_cast<std::size_t>(lanes) * lanes : lo;
+  if (lanes == 2) lanes2::velocity_rows(fluid, x, y, z, lo, whole, ux, uy, uz);
+  if (lanes == 4) lanes4::velocity_rows(fluid, x, y, z, lo, whole, ux, uy, uz);
+  if (lanes == 8) lanes8::velocity_rows(fluid, x, y, z, lo, whole, ux, uy, uz);
+  scalar_rows(fluid, x, y, z, whole, hi, ux, uy, uz);
+}
+
+}  // namespace slurry
