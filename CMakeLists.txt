@@ -62,7 +62,7 @@ add_library(slurry_lib STATIC ${SLURRY_SOURCES})
 # The pair kernel and the fluid sampling at every register width and their scalar forms must
 # round alike: no fused multiply-add may be formed (AVX-512F and -march=native have them; docs/performance.md, issue 7
 # seventh pass).
-set_source_files_properties(src/slurry/interactions/pair_forces.cpp src/slurry/coupling/fluid_sampling_lanes.cpp
+set_source_files_properties(src/slurry/interactions/pair_forces.cpp src/slurry/coupling/coupling_lanes.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(slurry_lib PUBLIC src)
 target_link_libraries(slurry_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json

@@ -17,7 +17,7 @@
 #include "slurry/core/error.hpp"
 #include "slurry/coupling/drag.hpp"
 #include "slurry/coupling/fluid_particle_coupling.hpp"
-#include "slurry/coupling/fluid_sampling_lanes.hpp"
+#include "slurry/coupling/coupling_lanes.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
 #include "slurry/coupling/prescribed_flow.hpp"
 #include "slurry/interactions/pair_forces.hpp"
@@ -774,6 +774,49 @@ TEST(FluidSampling, PackedFluidVelocityIsVelocityAtAtEveryWidth) {
   EXPECT_GE(widths, 1);
   EXPECT_THROW(sample_fluid_velocity(fluid, x.data(), y.data(), z.data(), 0, n, sx.data(), sy.data(), sz.data(), 3),
                InputError);
+}
+
+TEST(DiFeliceDrag, FastMathFormWithinRoundOffOfLibmAndTheTableGivesItsBits) {
+  // di_felice_beta takes its ln and exp from core/fast_math (under 1 ulp of libm's): against
+  // Eqs. (20)-(23) written with std::pow and std::log10 it agrees to round-off over the range the
+  // coupling meets (eps 0.1-1, slip 0 to 1 m/s, a 1-20 um). di_felice_table (several cells per
+  // register) gives the scalar form's bits at every width, leaves the cells without solid alone.
+  const double rho = 1e3, eta = 1e-3;
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  const std::size_t n = 517;
+  std::vector<double> slip(n), eps(n);
+  std::vector<char> holds(n);
+  double worst = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    slip[c] = c % 13 == 0 ? 0.0 : std::pow(10.0, -8.0 + 8.0 * u01(rng));
+    eps[c] = 0.1 + 0.9 * u01(rng);
+    holds[c] = c % 7 != 3;
+    const double a = (1.0 + 19.0 * u01(rng)) * 1e-6;
+    const double re = eps[c] * rho * slip[c] * 2.0 * a / eta;
+    const double chi = re > 0 ? 3.7 - 0.65 * std::exp(-0.5 * std::pow(1.5 - std::log10(re), 2)) : 3.7;
+    const double w_cd = 0.63 * 0.63 * slip[c] + 2.0 * 0.63 * 4.8 * std::sqrt(slip[c] * eta / (eps[c] * rho * 2.0 * a)) +
+                        4.8 * 4.8 * eta / (eps[c] * rho * 2.0 * a);
+    const double libm = M_PI * a * a * 0.5 * rho * w_cd * std::pow(eps[c], 2.0 - chi);
+    worst = std::max(worst, std::abs(di_felice_beta(a, slip[c], eps[c], rho, eta) / libm - 1.0));
+  }
+  EXPECT_LT(worst, 1e-14);
+  const double a = 7e-6;
+  std::vector<double> scalar(n, -1.0);
+  di_felice_table(a, slip.data(), eps.data(), holds.data(), n, rho, eta, scalar.data(), 1);
+  for (std::size_t c = 0; c < n; ++c) {
+    if (!holds[c]) {
+      ASSERT_EQ(scalar[c], -1.0) << c;
+      continue;
+    }
+    ASSERT_NEAR(scalar[c], di_felice_beta(a, slip[c], eps[c], rho, eta), 1e-15 * scalar[c]) << c;
+  }
+  for (const int lanes : {2, 4, 8}) {
+    if (!packed_pair_lanes_available(lanes)) continue;
+    std::vector<double> packed(n, -1.0);
+    di_felice_table(a, slip.data(), eps.data(), holds.data(), n, rho, eta, packed.data(), lanes);
+    for (std::size_t c = 0; c < n; ++c) ASSERT_EQ(packed[c], scalar[c]) << lanes << " lanes, cell " << c;
+  }
 }
 
 TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {

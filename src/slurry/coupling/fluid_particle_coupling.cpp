@@ -11,7 +11,7 @@
 #include "slurry/core/error.hpp"
 #include "slurry/core/parallel.hpp"
 #include "slurry/coupling/drag.hpp"
-#include "slurry/coupling/fluid_sampling_lanes.hpp"
+#include "slurry/coupling/coupling_lanes.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
 #include "slurry/coupling/particle_chunks.hpp"
 
@@ -348,13 +348,17 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     if (k == n_radii) radii[n_radii++] = a;
   }
   beta_table_.assign(kTabulatedRadii * nc, -1.0);  // -1: not evaluated (no particle of this rank there)
-  const auto table_size = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(n_radii) * nc);
+  constexpr std::size_t kTableCells = 256;  // per task: several cells per register (coupling_lanes.hpp)
+  const std::size_t cell_blocks = (nc + kTableCells - 1) / kTableCells;
+  const auto table_tasks = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(n_radii) * cell_blocks);
 #pragma omp parallel if (n >= kParallelThreshold)  // one region, three passes (as above)
   {
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t m = 0; m < table_size; ++m) {
-      const std::size_t k = static_cast<std::size_t>(m) / nc, c = static_cast<std::size_t>(m) % nc;
-      if (holds_solid_[c]) beta_table_[k * nc + c] = di_felice_beta(radii[k], slip[c], eps_[c], rho_, eta_);
+    for (std::ptrdiff_t m = 0; m < table_tasks; ++m) {
+      const std::size_t k = static_cast<std::size_t>(m) / cell_blocks;
+      const std::size_t c0 = static_cast<std::size_t>(m) % cell_blocks * kTableCells, c1 = std::min(nc, c0 + kTableCells);
+      di_felice_table(radii[k], slip.data() + c0, eps_.data() + c0, holds_solid_.data() + c0, c1 - c0, rho_, eta_,
+                      beta_table_.data() + k * nc + c0);
     }
 #pragma omp for schedule(static)
     for (std::size_t k = 0; k < n_chunks; ++k) {
@@ -496,7 +500,7 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
     fluid_velocity_[d].resize(n);
   }
   // Blocks of rows; u_e(x_r), held until the next fluid step, several particles per register
-  // (coupling/fluid_sampling_lanes.hpp: velocity_at's bits).
+  // (coupling/coupling_lanes.hpp: velocity_at's bits).
   constexpr std::size_t kBlock = 1024;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)

@@ -1,9 +1,14 @@
-// u_e(x_r) at 2, 4 or 8 particles per register (fluid_sampling_lanes.hpp). The kernel,
-// fluid_sampling_lanes.inc, is included once per width, in a namespace with its vector types and,
+// The coupling's kernels at 2, 4 or 8 particles or cells per register (coupling_lanes.hpp): u_e(x_r)
+// and the drag table. The kernels, coupling_lanes.inc, are included once per width, in a namespace with its vector types and,
 // for AVX2 and AVX-512, under a target pragma; which width runs is chosen at run time with the
 // pair kernel's (packed_pair_lanes). Built with -ffp-contract=off (CMakeLists.txt): no width may
 // fuse a multiply and an add that velocity_at rounds twice.
-#include "slurry/coupling/fluid_sampling_lanes.hpp"
+#include "slurry/coupling/coupling_lanes.hpp"
+
+#include <cmath>
+
+#include "slurry/core/fast_math.hpp"
+#include "slurry/coupling/drag.hpp"
 
 #include "slurry/core/error.hpp"
 #include "slurry/interactions/pair_forces.hpp"
@@ -18,7 +23,7 @@ namespace lanes2 {
 constexpr int kW = 2;
 using V = double __attribute__((vector_size(8 * kW)));
 using L = long __attribute__((vector_size(8 * kW)));
-#include "slurry/coupling/fluid_sampling_lanes.inc"
+#include "slurry/coupling/coupling_lanes.inc"
 }  // namespace lanes2
 
 #pragma GCC push_options
@@ -27,7 +32,7 @@ namespace lanes4 {
 constexpr int kW = 4;
 using V = double __attribute__((vector_size(8 * kW)));
 using L = long __attribute__((vector_size(8 * kW)));
-#include "slurry/coupling/fluid_sampling_lanes.inc"
+#include "slurry/coupling/coupling_lanes.inc"
 }  // namespace lanes4
 #pragma GCC pop_options
 
@@ -37,7 +42,7 @@ namespace lanes8 {
 constexpr int kW = 8;
 using V = double __attribute__((vector_size(8 * kW)));
 using L = long __attribute__((vector_size(8 * kW)));
-#include "slurry/coupling/fluid_sampling_lanes.inc"
+#include "slurry/coupling/coupling_lanes.inc"
 }  // namespace lanes8
 #pragma GCC pop_options
 
@@ -51,19 +56,35 @@ void scalar_rows(const FluidSolver& fluid, const double* x, const double* y, con
   }
 }
 
+int lanes_of_the_run(int lanes) {
+  if (lanes == 0) lanes = packed_pair_lanes();
+  if (lanes != 1 && !packed_pair_lanes_available(lanes))
+    throw InputError("coupling kernel lanes", std::to_string(lanes), "1, or a width this CPU has (2, 4, 8)");
+  return lanes;
+}
+
 }  // namespace
 
 void sample_fluid_velocity(const FluidSolver& fluid, const double* x, const double* y, const double* z,
                            std::size_t lo, std::size_t hi, double* ux, double* uy, double* uz, int lanes) {
-  if (lanes == 0) lanes = packed_pair_lanes();
-  if (lanes != 1 && !packed_pair_lanes_available(lanes))
-    throw InputError("sample_fluid_velocity lanes", std::to_string(lanes), "1, or a width this CPU has");
+  lanes = lanes_of_the_run(lanes);
   if (hi <= lo) return;
   const std::size_t whole = lanes > 1 ? lo + (hi - lo) / static_cast<std::size_t>(lanes) * lanes : lo;
   if (lanes == 2) lanes2::velocity_rows(fluid, x, y, z, lo, whole, ux, uy, uz);
   if (lanes == 4) lanes4::velocity_rows(fluid, x, y, z, lo, whole, ux, uy, uz);
   if (lanes == 8) lanes8::velocity_rows(fluid, x, y, z, lo, whole, ux, uy, uz);
   scalar_rows(fluid, x, y, z, whole, hi, ux, uy, uz);
+}
+
+void di_felice_table(double a, const double* slip, const double* eps, const char* holds, std::size_t n, double rho,
+                     double eta, double* out, int lanes) {
+  lanes = lanes_of_the_run(lanes);
+  if (lanes == 2) lanes2::drag_table_rows(a, slip, eps, holds, n, rho, eta, out);
+  if (lanes == 4) lanes4::drag_table_rows(a, slip, eps, holds, n, rho, eta, out);
+  if (lanes == 8) lanes8::drag_table_rows(a, slip, eps, holds, n, rho, eta, out);
+  if (lanes == 1)
+    for (std::size_t c = 0; c < n; ++c)
+      if (holds[c]) out[c] = di_felice_beta(a, slip[c], eps[c], rho, eta);
 }
 
 }  // namespace slurry

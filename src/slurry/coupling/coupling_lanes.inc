@@ -1,5 +1,5 @@
 // u_e(x_r) at several particles per register: FluidSolver::velocity_at's operations lane by
-// lane, in its order (fluid_sampling_lanes.cpp includes this once per register width, each in
+// lane, in its order (coupling_lanes.cpp includes this once per register width, each in
 // a namespace defining V (doubles), L (64-bit integers) and kW (lanes)). Rows [lo, hi) with
 // hi - lo a multiple of kW; a block with a centre outside the periodic box's inner range in x
 // or y goes to the scalar path (velocity_at's wrap, rare: centres are wrapped at couplings).
@@ -70,4 +70,40 @@ void velocity_rows(const FluidSolver& fluid, const double* x, const double* y, c
       for (int l = 0; l < kW; ++l) out[d][r + l] = s[l];
     }
   }
+}
+
+// di_felice_beta (coupling/drag.hpp) at kW cells per register, its operations lane by lane.
+V di_felice_beta_lanes(V a, V slip, V eps, double rho, double eta) {
+  const V reynolds = eps * rho * slip * 2.0 * a / eta;
+  const V w_over_re = eta / (eps * rho * 2.0 * a);
+  V w_over_sqrt_re;
+  for (int l = 0; l < kW; ++l) w_over_sqrt_re[l] = std::sqrt(slip[l] * w_over_re[l]);
+  const V w_cd = 0.63 * 0.63 * slip + 2.0 * 0.63 * 4.8 * w_over_sqrt_re + 4.8 * 4.8 * w_over_re;
+  const V t = 1.5 - fast_math::log_lanes(reynolds) * kInvLn10;
+  const V chi_flow = 3.7 - 0.65 * fast_math::exp_lanes(-0.5 * t * t);
+  const V chi = reynolds > 0.0 ? chi_flow : V{} + 3.7;  // di_felice_chi's Re <= 0 (and NaN) branch
+  const V eps_power = fast_math::exp_lanes((2.0 - chi) * fast_math::log_lanes(eps));
+  return M_PI * a * a * 0.5 * rho * w_cd * eps_power;
+}
+
+// beta_c(a) of every cell c in [0, n) with holds[c] (others untouched), as di_felice_beta.
+void drag_table_rows(double a, const double* slip, const double* eps, const char* holds, std::size_t n, double rho,
+                     double eta, double* out) {
+  std::size_t c = 0;
+  for (; c + kW <= n; c += kW) {
+    bool any = false;
+    for (int l = 0; l < kW; ++l) any = any || holds[c + l];
+    if (!any) continue;
+    V s, e;
+    for (int l = 0; l < kW; ++l) {
+      // Cells without solid get a harmless argument (not stored): keeps the block on the fast path.
+      s[l] = holds[c + l] ? slip[c + l] : 1.0;
+      e[l] = holds[c + l] ? eps[c + l] : 0.5;
+    }
+    const V b = di_felice_beta_lanes(V{} + a, s, e, rho, eta);
+    for (int l = 0; l < kW; ++l)
+      if (holds[c + l]) out[c + l] = b[l];
+  }
+  for (; c < n; ++c)
+    if (holds[c]) out[c] = di_felice_beta(a, slip[c], eps[c], rho, eta);
 }
