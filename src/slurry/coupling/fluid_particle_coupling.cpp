@@ -106,11 +106,12 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
   std::vector<std::size_t> from(n);
   const auto [lo, hi] = std::minmax_element(ids_.begin(), ids_.end());
   constexpr std::size_t kNone = ~std::size_t{0};
-  if (static_cast<std::uint64_t>(*hi - *lo) < 4 * static_cast<std::uint64_t>(n)) {
+  const std::uint64_t id_span = static_cast<std::uint64_t>(*hi) - static_cast<std::uint64_t>(*lo);  // no overflow
+  if (id_span < 4 * static_cast<std::uint64_t>(n)) {
     // Dense ids (0..N-1, or a rank's share of them): a table by id instead of a hash map; it
     // runs after every neighbour build of a resolved run.
     const std::int64_t base = *lo;
-    std::vector<std::size_t> row(static_cast<std::size_t>(*hi - *lo) + 1, kNone);
+    std::vector<std::size_t> row(static_cast<std::size_t>(id_span) + 1, kNone);
     for (std::size_t r = 0; r < n; ++r) {
       std::size_t& slot = row[static_cast<std::size_t>(ids_[r] - base)];
       if (slot != kNone) throw not_unique();
