@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -35,7 +36,55 @@ struct BenchOptions {
   std::int64_t steps = 0, pre_steps = -1;
   std::size_t particles = 0;
   std::string write_lammps;
+  std::string packing_cache;  // a folder: the packings are read from it if there, written otherwise
 };
+
+// The packing of a system, through `cache` (a folder; empty: none). The 1e6-particle granular
+// packing takes 2-4 minutes to generate and the same seconds to read: A/B timings of the stepping
+// at large N (docs/performance.md, "Linear cost and memory") would otherwise be mostly packing.
+// The file holds the generated packing's bits, so the run is the same as without the cache.
+Packing cached_packing(const Case& c, std::size_t n, const std::string& cache) {
+  if (cache.empty()) return Simulation::make_packing(c);
+  const std::filesystem::path file =
+      std::filesystem::path(cache) / fmt::format("{}-{}-seed{}.packing", c.run.name, n, c.run.seed);
+  constexpr char kMagic[8] = {'s', 'l', 'p', 'a', 'c', 'k', '1', '\n'};
+  Packing pk;
+  if (std::ifstream in(file, std::ios::binary); in) {
+    char magic[8];
+    std::uint64_t count = 0;
+    in.read(magic, 8);
+    in.read(reinterpret_cast<char*>(&count), sizeof count);
+    if (in && std::equal(magic, magic + 8, kMagic)) {
+      pk.position.resize(count);
+      pk.radius.resize(count);
+      pk.species.resize(count);
+      in.read(reinterpret_cast<char*>(pk.position.data()), static_cast<std::streamsize>(count * sizeof(Vec3)));
+      in.read(reinterpret_cast<char*>(pk.radius.data()), static_cast<std::streamsize>(count * sizeof(double)));
+      in.read(reinterpret_cast<char*>(pk.species.data()), static_cast<std::streamsize>(count * sizeof(int)));
+      in.read(reinterpret_cast<char*>(&pk.achieved_volume_fraction), sizeof(double));
+      in.read(reinterpret_cast<char*>(&pk.max_overlap), sizeof(double));
+      if (in) return pk;
+    }
+    throw InputError("--packing-cache", file.string(), "not a packing this slurry wrote (remove it)");
+  }
+  pk = Simulation::make_packing(c);
+  std::filesystem::create_directories(cache);
+  const std::filesystem::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    const std::uint64_t count = pk.position.size();
+    out.write(kMagic, 8);
+    out.write(reinterpret_cast<const char*>(&count), sizeof count);
+    out.write(reinterpret_cast<const char*>(pk.position.data()), static_cast<std::streamsize>(count * sizeof(Vec3)));
+    out.write(reinterpret_cast<const char*>(pk.radius.data()), static_cast<std::streamsize>(count * sizeof(double)));
+    out.write(reinterpret_cast<const char*>(pk.species.data()), static_cast<std::streamsize>(count * sizeof(int)));
+    out.write(reinterpret_cast<const char*>(&pk.achieved_volume_fraction), sizeof(double));
+    out.write(reinterpret_cast<const char*>(&pk.max_overlap), sizeof(double));
+    if (!out) throw InputError("--packing-cache", tmp.string(), "could not write it");
+  }
+  std::filesystem::rename(tmp, file);  // whole or not at all: another run may be reading the folder
+  return pk;
+}
 
 // Resident and peak memory of this process, bytes (Linux /proc/self/status; 0 elsewhere).
 struct Memory {
@@ -100,7 +149,7 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
   r.ranks = comm.size();
 
   auto t0 = Clock::now();
-  const Packing packing = Simulation::make_packing(sys.c);
+  const Packing packing = cached_packing(sys.c, o.particles > 0 ? o.particles : bench::kReferenceParticles, o.packing_cache);
   auto t1 = Clock::now();
   r.packing_seconds = std::chrono::duration<double>(t1 - t0).count();
   r.rss_before = memory_now().rss;
@@ -305,6 +354,9 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--particles", o->particles,
                   "particle count (the cube is scaled at fixed phi; for the linear-cost check, e.g. 1e4, 1e5, 1e6)")
       ->check(CLI::Range(100.0, 1e9));
+  cmd->add_option("--packing-cache", o->packing_cache,
+                  "folder for the generated packings: read from it if there, written to it otherwise (not timed "
+                  "either way; for repeated runs at large --particles)");
   // For bench/compare/run: writes the system's initial packing as a LAMMPS data file (and FILE.vars)
   // and exits without benchmarking.
   cmd->add_option("--write-lammps", o->write_lammps, "")->group("");
