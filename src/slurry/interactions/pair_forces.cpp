@@ -141,6 +141,30 @@ struct PairBlock {
   Vec3 acc_f, acc_t;  // the sums of the row still open (a row may span two blocks)
 };
 
+// The thread's rows of p.f / p.t are zeroed just ahead of the first write to them, not all at
+// the start of the pass: at 1e6 particles six arrays of 8 MB each, zeroed up front, were evicted
+// to memory before the pass wrote them again, and read back from it (docs/performance.md,
+// "Linear cost and memory", session 9). A row's force is written at the row's end and a partner's
+// when a pair is in reach; both call `ready`, which zeroes the rows up to that index (at least
+// kChunk at a time). Partners lie a few cell planes ahead in memory order (sorted by cell), so the
+// zeroed lines are still cached when the pass reaches them. `finish` zeroes the rest before the
+// other threads' shares and the walls are added. Every force still starts at +0.0 and takes the
+// same additions in the same order: the same bits.
+struct ForceZeroing {
+  static constexpr std::size_t kChunk = 512;
+  double* f[6];
+  std::size_t next, end;  // [next, end): this thread's rows not zeroed yet
+  void zero_to(std::size_t to) {
+    for (double* a : f) std::fill(a + next, a + to, 0.0);
+    next = to;
+  }
+  // Row or partner j (in [row_lo, end)) is about to be written.
+  void ready(std::size_t j) {
+    if (j >= next) [[unlikely]] zero_to(std::min(end, std::max(j + 1, next + kChunk)));
+  }
+  void finish() { zero_to(end); }
+};
+
 // Everything the packed stages read, once per pass and thread.
 struct PackedPass {
   const double* __restrict px;
@@ -161,6 +185,7 @@ struct PackedPass {
   double* __restrict tz;
   const std::int32_t* __restrict slot;  // team: the foreign slot of each pair (or null)
   double* __restrict ff;                // team: this thread's foreign buffer
+  ForceZeroing* zero;                   // this thread's rows of p.f / p.t, zeroed on the way
   PairHistory hist;
   const KindTable* kinds;
   const InteractionModel* model;
@@ -279,6 +304,7 @@ inline void scatter_block(PairBlock& b, const PackedPass& s) {
   double* __restrict tz = s.tz;
   const std::int32_t* __restrict slot = s.slot;
   double* __restrict ff = s.ff;
+  ForceZeroing& zero = *s.zero;
   double afx = b.acc_f.x, afy = b.acc_f.y, afz = b.acc_f.z, atx = b.acc_t.x, aty = b.acc_t.y, atz = b.acc_t.z;
   int p = 0;
   const int n = b.count;
@@ -294,11 +320,13 @@ inline void scatter_block(PairBlock& b, const PackedPass& s) {
         continue;
       }
       const std::uint32_t j = b.j[p];
+      zero.ready(j);
       fx[j] -= b.f_x[p]; fy[j] -= b.f_y[p]; fz[j] -= b.f_z[p];
       tx[j] += b.ts_x[p]; ty[j] += b.ts_y[p]; tz[j] += b.ts_z[p];
     }
     if (r == b.rows) break;
     const std::uint32_t i = b.row_i[r];
+    zero.ready(i);
     fx[i] += afx; fy[i] += afy; fz[i] += afz;
     tx[i] += atx; ty[i] += aty; tz[i] += atz;
     afx = afy = afz = atx = aty = atz = 0.0;
@@ -410,7 +438,7 @@ inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const Inter
 // straight into p.f / p.t. A team splits the rows into static blocks (ForceBuffers): each thread
 // sums its own particles' forces into p.f / p.t and a partner in another block into its foreign
 // buffer (`slot`), added after the loop (add_foreign_shares). The thread's rows of p.f / p.t are
-// zeroed here: nobody else writes them before the loop's end.
+// zeroed by the pass on the way (ForceZeroing): nobody else writes them before the loop's end.
 //
 // The split is made before the region (plan_team_rows) for the team the region is expected to
 // get, so that the region needs no barrier to agree on it; only a team of another size (the
@@ -427,6 +455,7 @@ struct TeamRows {
   std::size_t row_lo = 0, row_hi = 0;
   const std::int32_t* slot = nullptr;
   double* ff = nullptr;
+  ForceZeroing zero{};  // p.f / p.t of [row_lo, row_hi), zeroed by the pass on the way
 };
 inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceBuffers& buf, std::size_t n,
                                 int planned) {
@@ -443,8 +472,7 @@ inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceB
   r.slot = r.direct ? nullptr : buf.slot.data();
   r.ff = r.direct ? nullptr : buf.f[r.t].data();
   if (!r.direct) std::fill(buf.f[r.t].begin(), buf.f[r.t].end(), 0.0);
-  for (std::vector<double>* a : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz})
-    std::fill(a->begin() + static_cast<std::ptrdiff_t>(r.row_lo), a->begin() + static_cast<std::ptrdiff_t>(r.row_hi), 0.0);
+  r.zero = {{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()}, r.row_lo, r.row_hi};
   return r;
 }
 
@@ -489,16 +517,18 @@ void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel
                       const AmbientShear& flow, double dt, ForceBuffers& buf, const TeamRows& rows) {
   const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;  // as pair_pass
   const KindTable kinds = kind_table(model);
+  ForceZeroing zero = rows.zero;
   {
     const PackedPass pass{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
                           p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
                           p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
-                          rows.slot, rows.ff,
+                          rows.slot, rows.ff, &zero,
                           PairHistory{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()},
                           &kinds, &model, flow.flow_velocity, flow.flow_rotation, box.le_velocity, lub_shear,
                           0.5 * lub_shear, dt, packed_pair_lanes()};
     packed_rows<kLeesEdwards>(rows.row_lo, rows.row_hi, pass, box, p.species.data(), list.first.data(),
                               list.partner.data(), list.reach2.data(), list.partner.size(), list.row_image.data());
+    zero.finish();
     add_foreign_shares(p, buf, rows);
   }
 }
@@ -520,6 +550,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
     const std::size_t row_lo = rows.row_lo, row_hi = rows.row_hi;
     const std::int32_t* __restrict slot = rows.slot;
     double* __restrict ff = rows.ff;
+    ForceZeroing zero = rows.zero;
     double* __restrict fx = p.fx.data();
     double* __restrict fy = p.fy.data();
     double* __restrict fz = p.fz.data();
@@ -711,6 +742,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
           b[5] += torque_s.z;
           continue;
         }
+        zero.ready(j);
         fx[j] -= f.x;
         fy[j] -= f.y;
         fz[j] -= f.z;
@@ -719,6 +751,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
         tz[j] += torque_s.z;
       }
       if (!in_reach) continue;  // fr_sum, tr_sum are zero: p.f / p.t unchanged
+      zero.ready(i);
       fx[i] += fr_sum.x;
       fy[i] += fr_sum.y;
       fz[i] += fr_sum.z;
@@ -733,6 +766,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
 #pragma omp barrier
       }
     }
+    zero.finish();
     add_foreign_shares(p, buf, rows);
   }
 }
