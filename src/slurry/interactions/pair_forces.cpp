@@ -57,7 +57,8 @@ inline void release_history(const PairHistory& hist, std::uint32_t q) {
 // The packed pass: 2, 4 or 8 pairs at a time (docs/performance.md, "Issue 7, fourth pass" and
 // "seventh pass").
 //
-// The one-loop pass below evaluates each pair in reach as soon as it is screened. For the
+// The one-loop pass below evaluates each pair in reach as soon as it is screened; since session 9
+// only the sampled steps use it (their stress tallies), every other step the packed pass. For the
 // lubricated, repulsive systems nearly every pair in reach needs Eqs. (15)-(16) and (35), a few
 // hundred scalar operations with far more live doubles than the 16 SSE registers. The packed pass
 // splits the work of a block of rows into stages:
@@ -500,17 +501,6 @@ inline void add_foreign_shares(ParticleSet& p, ForceBuffers& buf, const TeamRows
   }
 }
 
-// True when the packed pass pays: some species pair has repulsion or lubrication, so that most
-// pairs in reach need Eqs. (15)-(16) and (35). A dry packing (granular: 4% of the listed pairs in
-// reach, all of them contacts) keeps the one loop.
-inline bool packed_pays(const InteractionModel& model) {
-  const int ns = static_cast<int>(model.species.size());
-  for (int r = 0; r < ns && r < 2; ++r)
-    for (int s = 0; s < ns && s < 2; ++s)
-      if (model.pair[r][s].repulsion || model.pair[r][s].lubrication) return true;
-  return false;
-}
-
 // The packed pass (above) over this thread's rows: no stress tallies.
 template <bool kLeesEdwards>
 void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
@@ -781,18 +771,16 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   pair_pass_rows<kTally, kLeesEdwards>(p, list, model, box, flow, dt, buf, tally, begin_team_rows(p, list, buf, n, planned));
 }
 
-// The pass of a step without tallies, over this thread's rows: the packed pass where it pays,
-// the one loop otherwise; the box kind chosen at compile time.
+// The pass of a step without tallies, over this thread's rows: the packed pass, the box kind
+// chosen at compile time. Also for a dry packing (granular: 4% of the listed pairs in reach, all of
+// them contacts), which kept the one loop until session 9: its screening loop, free of the
+// evaluation's registers, is the faster one there too (granular, 1 thread, 3000 steps, one binary
+// alternating: 4,000 particles 4.1e7 -> 5.6e7, 1e4 3.2e7 -> 4.1e7, 1e6 0.9-1.1e7 -> 1.8-1.9e7
+// particle-steps/s; docs/performance.md, "Linear cost and memory").
 void untallied_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                          const AmbientShear& flow, double dt, ForceBuffers& buf, const TeamRows& rows) {
-  const bool packed = packed_pays(model);
-  if (box.lees_edwards) {
-    if (packed) packed_pass_rows<true>(p, list, model, box, flow, dt, buf, rows);
-    else pair_pass_rows<false, true>(p, list, model, box, flow, dt, buf, nullptr, rows);
-  } else {
-    if (packed) packed_pass_rows<false>(p, list, model, box, flow, dt, buf, rows);
-    else pair_pass_rows<false, false>(p, list, model, box, flow, dt, buf, nullptr, rows);
-  }
+  if (box.lees_edwards) packed_pass_rows<true>(p, list, model, box, flow, dt, buf, rows);
+  else packed_pass_rows<false>(p, list, model, box, flow, dt, buf, rows);
 }
 
 }  // namespace
