@@ -352,15 +352,31 @@ __attribute__((noinline)) void flush_block(PairBlock& b, const PackedPass& s) {
   scatter_block(b, s);
 }
 
+// The cache lines of row r in every array the pass reads or writes at a partner (one line holds
+// eight rows' doubles), r = i + NeighborList::row_ahead: the partners of
+// a row lie up to a cell plane ahead of it in memory order, and a line first touched as a
+// partner's was a miss from memory, in no order the hardware's prefetcher follows; ahead of the
+// pass in row order it is a stream (docs/performance.md, "Linear cost and memory", session 9).
+inline void prefetch_row_lines(const PackedPass& s, std::size_t r) {
+  for (const double* a : {s.px, s.py, s.pz, s.radius, s.pvx, s.pvy, s.pvz, s.pwx, s.pwy, s.pwz})
+    __builtin_prefetch(a + r);
+  for (double* a : {s.fx, s.fy, s.fz, s.tx, s.ty, s.tz}) __builtin_prefetch(a + r, 1);  // for writing
+}
+
 // Stage 1 and the blocks' evaluation for rows [row_lo, row_hi). (The screening stays scalar:
 // packing it two listed pairs at a time, with the gathers as scalar loads and a branch per lane
 // to collect or release, took 29 instructions per particle-step more on suspension-d0.005.)
-template <bool kLeesEdwards>
+// kKindReach: the squared reach of a pair is its kind's (NeighborList::kind_reach2), so the pass
+// streams one byte per listed pair (pair_kind) instead of two (pair_kind, for the in-reach pairs'
+// constants, and the eight of reach2).
+template <bool kLeesEdwards, bool kKindReach>
 void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, const Box& box,
-                 const int* __restrict species, const std::uint32_t* __restrict first,
-                 const std::uint32_t* __restrict partner, const double* __restrict reach2, std::size_t n_pairs,
-                 const std::uint8_t* __restrict row_image) {
+                 const std::uint32_t* __restrict first, const std::uint32_t* __restrict partner,
+                 const std::uint8_t* __restrict pair_kind, const double* __restrict reach2,
+                 const double* kind_reach2_in, std::size_t n_pairs, const std::uint8_t* __restrict row_image,
+                 std::size_t ahead) {
   PairBlock b;
+  const double kind_reach2[4] = {kind_reach2_in[0], kind_reach2_in[1], kind_reach2_in[2], kind_reach2_in[3]};
   // Locals, so that the stores into the block do not make the compiler reload them per pair.
   const double* __restrict px = s.px;
   const double* __restrict py = s.py;
@@ -370,9 +386,10 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
   constexpr std::size_t kPrefetchAhead = 8;
   int count = 0;  // b.count, kept in a register
   for (std::size_t i = row_lo; i < row_hi; ++i) {
+    // Not past this thread's block: its force lines are another thread's to write.
+    if (ahead != 0 && (i & 7) == 0 && i + ahead < row_hi) prefetch_row_lines(s, i + ahead);
     const double xr = px[i], yr = py[i], zr = pz[i];
     const std::uint32_t q_end = first[i + 1];  // a local: the stores below cannot change it
-    const std::uint32_t kind_r = 2 * static_cast<std::uint32_t>(species[i]);
     const bool image = row_image[i];  // NeighborList::row_image
     bool any = false;
     for (std::uint32_t q = first[i]; q < q_end; ++q) {
@@ -389,7 +406,7 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
       if constexpr (kLeesEdwards) d = bx.minimum_image(d, zs);
       else if (image) d = bx.minimum_image_xy(d);  // no per-pair Lees-Edwards test; interior rows none
       const double dist2 = norm2(d);
-      if (dist2 >= reach2[q]) {
+      if (dist2 >= (kKindReach ? kind_reach2[pair_kind[q]] : reach2[q])) {
         release_history(hist, q);
         continue;
       }
@@ -403,7 +420,7 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
       b.dist2[k] = dist2;
       b.zs[k] = zs;
       b.q[k] = q; b.i[k] = static_cast<std::uint32_t>(i); b.j[k] = j;
-      b.kind[k] = kind_r + static_cast<std::uint32_t>(species[j]);
+      b.kind[k] = pair_kind[q];
       any = true;
     }
     if (any) {
@@ -416,6 +433,22 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
   flush_block(b, s);
 }
 
+// How far ahead of a row (in rows) the packed pass fetches the lines of its partners
+// (prefetch_row_lines): past nearly all of the rows' partners further on in memory order, the 99th
+// percentile of (partner - row) over every eighth listed pair with partner > row, plus an eighth.
+// (Granular, one cell plane plus a cell row: 700 rows at 1e4, 3,100 at 1e5, 13,900 at 1e6 particles,
+// where 10,000 was slower than no prefetch and 14,000 to 28,000 faster.)
+inline std::uint32_t forward_span(const NeighborList& list) {
+  std::vector<std::uint32_t> off;
+  for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
+    for (std::uint32_t q = (list.first[i] + 7) & ~7u; q < list.first[i + 1]; q += 8)
+      if (list.partner[q] > i) off.push_back(list.partner[q] - static_cast<std::uint32_t>(i));
+  if (off.empty()) return 0;
+  const auto at = off.begin() + static_cast<std::ptrdiff_t>(off.size() * 99 / 100);
+  std::nth_element(off.begin(), at, off.end());
+  return *at + *at / 8 + 64;
+}
+
 // The hot loop. kTally: accumulate stresses (sampling steps only, so other steps stay lean).
 // Shared by both passes: the pairs' squared reach, once per neighbour rebuild
 // (NeighborList::reach2): the same product (a_r + a_s + reach) * (a_r + a_s + reach) that the
@@ -425,13 +458,28 @@ inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const Inter
   const bool rebuilt = list.reach2.size() != list.partner.size() || list.row_image.size() + 1 != list.first.size();
   if (!rebuilt) return;
   list.reach2.resize(list.partner.size());
+  list.pair_kind.resize(list.partner.size());
+  // The squared reach of each kind, from its first pair; kind_reach2_exact stays true while every
+  // later pair of the kind has the same bits (every particle of a species has the species' radius).
+  bool seen[4] = {false, false, false, false};
+  list.kind_reach2_exact = true;
   for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
     for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
       const std::uint32_t j = list.partner[q];
       const double reach_dist = p.radius[i] + p.radius[j] + model.pair[p.species[i]][p.species[j]].reach;
-      list.reach2[q] = reach_dist * reach_dist;
+      const double r2 = reach_dist * reach_dist;
+      list.reach2[q] = r2;
+      const int k = 2 * p.species[i] + p.species[j];  // KindTable's index
+      list.pair_kind[q] = static_cast<std::uint8_t>(k);
+      if (!seen[k]) {
+        seen[k] = true;
+        list.kind_reach2[k] = r2;
+      } else if (list.kind_reach2[k] != r2) {
+        list.kind_reach2_exact = false;
+      }
     }
   mark_image_rows(p, list, box);
+  list.row_ahead = prefetch_pays(p.size()) ? forward_span(list) : 0;
   buf.team = 0;  // the split (below) is the list's
 }
 
@@ -516,8 +564,13 @@ void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel
                           PairHistory{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()},
                           &kinds, &model, flow.flow_velocity, flow.flow_rotation, box.le_velocity, lub_shear,
                           0.5 * lub_shear, dt, packed_pair_lanes()};
-    packed_rows<kLeesEdwards>(rows.row_lo, rows.row_hi, pass, box, p.species.data(), list.first.data(),
-                              list.partner.data(), list.reach2.data(), list.partner.size(), list.row_image.data());
+    const auto run = [&]<bool kKindReach>() {
+      packed_rows<kLeesEdwards, kKindReach>(rows.row_lo, rows.row_hi, pass, box, list.first.data(), list.partner.data(),
+                                            list.pair_kind.data(), list.reach2.data(), list.kind_reach2,
+                                            list.partner.size(), list.row_image.data(), list.row_ahead);
+    };
+    if (list.kind_reach2_exact) run.template operator()<true>();
+    else run.template operator()<false>();
     zero.finish();
     add_foreign_shares(p, buf, rows);
   }

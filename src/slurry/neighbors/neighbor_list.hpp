@@ -24,6 +24,13 @@ struct NeighborList {
   // match partner (list_pairs and a checkpoint read clear it), so that the pass rejects the pairs
   // out of reach with one load and one compare (no radius, species or constants lookups).
   std::vector<double> reach2;
+  // Filled with reach2: each pair's kind 2 s_r + s_s (species of the row, of the partner), and,
+  // when every pair of a kind has the same reach2 to the bit (each species one radius: every
+  // packing slurry generates), that value per kind, so that the packed pass reads a byte per pair
+  // instead of reach2's eight.
+  std::vector<std::uint8_t> pair_kind;
+  double kind_reach2[4] = {0, 0, 0, 0};
+  bool kind_reach2_exact = false;
   // Filled with reach2: 1 for a row (particle) with a pair whose separation needs the x-y minimum
   // image, 0 for the rest (the interior of the box: most rows), whose pairs the pass takes as they
   // are. Exact between builds while positions are not wrapped between them and a pair's
@@ -32,6 +39,9 @@ struct NeighborList {
   // cannot come to need one, nor the reverse. Otherwise (wraps_between_builds: the resolved
   // coupling wraps the centres at every coupling; or a box too small) every row is 1.
   std::vector<std::uint8_t> row_image;
+  // Filled with reach2: how many rows ahead of the current one the packed pair pass prefetches
+  // its partners' lines (0: none, a small system); interactions/pair_forces.cpp, forward_span.
+  std::uint32_t row_ahead = 0;
   bool wraps_between_builds = false;
   std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
   double le_offset0 = 0;            // Lees-Edwards offset at the last build
