@@ -353,10 +353,10 @@ __attribute__((noinline)) void flush_block(PairBlock& b, const PackedPass& s) {
 }
 
 // The cache lines of row r in every array the pass reads or writes at a partner (one line holds
-// eight rows' doubles), r = i + NeighborList::row_ahead: the partners of
-// a row lie up to a cell plane ahead of it in memory order, and a line first touched as a
-// partner's was a miss from memory, in no order the hardware's prefetcher follows; ahead of the
-// pass in row order it is a stream (docs/performance.md, "Linear cost and memory", session 9).
+// eight rows' doubles), r = i + NeighborList::row_ahead: the partners of a row lie up to a cell
+// plane ahead of it in memory order, and a line first touched as a partner's was a miss from
+// memory, in no order the hardware's prefetcher follows; ahead of the pass in row order it is a
+// stream (docs/performance.md, "Linear cost and memory", session 9).
 inline void prefetch_row_lines(const PackedPass& s, std::size_t r) {
   for (const double* a : {s.px, s.py, s.pz, s.radius, s.pvx, s.pvy, s.pvz, s.pwx, s.pwy, s.pwz})
     __builtin_prefetch(a + r);
@@ -366,9 +366,9 @@ inline void prefetch_row_lines(const PackedPass& s, std::size_t r) {
 // Stage 1 and the blocks' evaluation for rows [row_lo, row_hi). (The screening stays scalar:
 // packing it two listed pairs at a time, with the gathers as scalar loads and a branch per lane
 // to collect or release, took 29 instructions per particle-step more on suspension-d0.005.)
-// kKindReach: the squared reach of a pair is its kind's (NeighborList::kind_reach2), so the pass
-// streams one byte per listed pair (pair_kind) instead of two (pair_kind, for the in-reach pairs'
-// constants, and the eight of reach2).
+// kKindReach: the squared reach of a pair is its kind's (NeighborList::kind_reach2), so the
+// screening streams one byte per listed pair (pair_kind, which also gives a pair in reach its
+// constants without a load of the partner's species) instead of that byte and reach2's eight.
 template <bool kLeesEdwards, bool kKindReach>
 void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, const Box& box,
                  const std::uint32_t* __restrict first, const std::uint32_t* __restrict partner,
