@@ -57,7 +57,8 @@ inline void release_history(const PairHistory& hist, std::uint32_t q) {
 // The packed pass: 2, 4 or 8 pairs at a time (docs/performance.md, "Issue 7, fourth pass" and
 // "seventh pass").
 //
-// The one-loop pass below evaluates each pair in reach as soon as it is screened. For the
+// The one-loop pass below evaluates each pair in reach as soon as it is screened; since session 9
+// only the sampled steps use it (their stress tallies), every other step the packed pass. For the
 // lubricated, repulsive systems nearly every pair in reach needs Eqs. (15)-(16) and (35), a few
 // hundred scalar operations with far more live doubles than the 16 SSE registers. The packed pass
 // splits the work of a block of rows into stages:
@@ -141,6 +142,30 @@ struct PairBlock {
   Vec3 acc_f, acc_t;  // the sums of the row still open (a row may span two blocks)
 };
 
+// The thread's rows of p.f / p.t are zeroed just ahead of the first write to them, not all at
+// the start of the pass: at 1e6 particles six arrays of 8 MB each, zeroed up front, were evicted
+// to memory before the pass wrote them again, and read back from it (docs/performance.md,
+// "Linear cost and memory", session 9). A row's force is written at the row's end and a partner's
+// when a pair is in reach; both call `ready`, which zeroes the rows up to that index (at least
+// kChunk at a time). Partners lie a few cell planes ahead in memory order (sorted by cell), so the
+// zeroed lines are still cached when the pass reaches them. `finish` zeroes the rest before the
+// other threads' shares and the walls are added. Every force still starts at +0.0 and takes the
+// same additions in the same order: the same bits.
+struct ForceZeroing {
+  static constexpr std::size_t kChunk = 512;
+  double* f[6];
+  std::size_t next, end;  // [next, end): this thread's rows not zeroed yet
+  void zero_to(std::size_t to) {
+    for (double* a : f) std::fill(a + next, a + to, 0.0);
+    next = to;
+  }
+  // Row or partner j (in [row_lo, end)) is about to be written.
+  void ready(std::size_t j) {
+    if (j >= next) [[unlikely]] zero_to(std::min(end, std::max(j + 1, next + kChunk)));
+  }
+  void finish() { zero_to(end); }
+};
+
 // Everything the packed stages read, once per pass and thread.
 struct PackedPass {
   const double* __restrict px;
@@ -161,6 +186,7 @@ struct PackedPass {
   double* __restrict tz;
   const std::int32_t* __restrict slot;  // team: the foreign slot of each pair (or null)
   double* __restrict ff;                // team: this thread's foreign buffer
+  ForceZeroing* zero;                   // this thread's rows of p.f / p.t, zeroed on the way
   PairHistory hist;
   const KindTable* kinds;
   const InteractionModel* model;
@@ -279,6 +305,7 @@ inline void scatter_block(PairBlock& b, const PackedPass& s) {
   double* __restrict tz = s.tz;
   const std::int32_t* __restrict slot = s.slot;
   double* __restrict ff = s.ff;
+  ForceZeroing& zero = *s.zero;
   double afx = b.acc_f.x, afy = b.acc_f.y, afz = b.acc_f.z, atx = b.acc_t.x, aty = b.acc_t.y, atz = b.acc_t.z;
   int p = 0;
   const int n = b.count;
@@ -294,11 +321,13 @@ inline void scatter_block(PairBlock& b, const PackedPass& s) {
         continue;
       }
       const std::uint32_t j = b.j[p];
+      zero.ready(j);
       fx[j] -= b.f_x[p]; fy[j] -= b.f_y[p]; fz[j] -= b.f_z[p];
       tx[j] += b.ts_x[p]; ty[j] += b.ts_y[p]; tz[j] += b.ts_z[p];
     }
     if (r == b.rows) break;
     const std::uint32_t i = b.row_i[r];
+    zero.ready(i);
     fx[i] += afx; fy[i] += afy; fz[i] += afz;
     tx[i] += atx; ty[i] += aty; tz[i] += atz;
     afx = afy = afz = atx = aty = atz = 0.0;
@@ -323,15 +352,31 @@ __attribute__((noinline)) void flush_block(PairBlock& b, const PackedPass& s) {
   scatter_block(b, s);
 }
 
+// The cache lines of row r in every array the pass reads or writes at a partner (one line holds
+// eight rows' doubles), r = i + NeighborList::row_ahead: the partners of a row lie up to a cell
+// plane ahead of it in memory order, and a line first touched as a partner's was a miss from
+// memory, in no order the hardware's prefetcher follows; ahead of the pass in row order it is a
+// stream (docs/performance.md, "Linear cost and memory", session 9).
+inline void prefetch_row_lines(const PackedPass& s, std::size_t r) {
+  for (const double* a : {s.px, s.py, s.pz, s.radius, s.pvx, s.pvy, s.pvz, s.pwx, s.pwy, s.pwz})
+    __builtin_prefetch(a + r);
+  for (double* a : {s.fx, s.fy, s.fz, s.tx, s.ty, s.tz}) __builtin_prefetch(a + r, 1);  // for writing
+}
+
 // Stage 1 and the blocks' evaluation for rows [row_lo, row_hi). (The screening stays scalar:
 // packing it two listed pairs at a time, with the gathers as scalar loads and a branch per lane
 // to collect or release, took 29 instructions per particle-step more on suspension-d0.005.)
-template <bool kLeesEdwards>
+// kKindReach: the squared reach of a pair is its kind's (NeighborList::kind_reach2), so the
+// screening streams one byte per listed pair (pair_kind, which also gives a pair in reach its
+// constants without a load of the partner's species) instead of that byte and reach2's eight.
+template <bool kLeesEdwards, bool kKindReach>
 void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, const Box& box,
-                 const int* __restrict species, const std::uint32_t* __restrict first,
-                 const std::uint32_t* __restrict partner, const double* __restrict reach2, std::size_t n_pairs,
-                 const std::uint8_t* __restrict row_image) {
+                 const std::uint32_t* __restrict first, const std::uint32_t* __restrict partner,
+                 const std::uint8_t* __restrict pair_kind, const double* __restrict reach2,
+                 const double* kind_reach2_in, std::size_t n_pairs, const std::uint8_t* __restrict row_image,
+                 std::size_t ahead) {
   PairBlock b;
+  const double kind_reach2[4] = {kind_reach2_in[0], kind_reach2_in[1], kind_reach2_in[2], kind_reach2_in[3]};
   // Locals, so that the stores into the block do not make the compiler reload them per pair.
   const double* __restrict px = s.px;
   const double* __restrict py = s.py;
@@ -341,9 +386,10 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
   constexpr std::size_t kPrefetchAhead = 8;
   int count = 0;  // b.count, kept in a register
   for (std::size_t i = row_lo; i < row_hi; ++i) {
+    // Not past this thread's block: its force lines are another thread's to write.
+    if (ahead != 0 && (i & 7) == 0 && i + ahead < row_hi) prefetch_row_lines(s, i + ahead);
     const double xr = px[i], yr = py[i], zr = pz[i];
     const std::uint32_t q_end = first[i + 1];  // a local: the stores below cannot change it
-    const std::uint32_t kind_r = 2 * static_cast<std::uint32_t>(species[i]);
     const bool image = row_image[i];  // NeighborList::row_image
     bool any = false;
     for (std::uint32_t q = first[i]; q < q_end; ++q) {
@@ -360,7 +406,7 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
       if constexpr (kLeesEdwards) d = bx.minimum_image(d, zs);
       else if (image) d = bx.minimum_image_xy(d);  // no per-pair Lees-Edwards test; interior rows none
       const double dist2 = norm2(d);
-      if (dist2 >= reach2[q]) {
+      if (dist2 >= (kKindReach ? kind_reach2[pair_kind[q]] : reach2[q])) {
         release_history(hist, q);
         continue;
       }
@@ -374,7 +420,7 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
       b.dist2[k] = dist2;
       b.zs[k] = zs;
       b.q[k] = q; b.i[k] = static_cast<std::uint32_t>(i); b.j[k] = j;
-      b.kind[k] = kind_r + static_cast<std::uint32_t>(species[j]);
+      b.kind[k] = pair_kind[q];
       any = true;
     }
     if (any) {
@@ -387,6 +433,22 @@ void packed_rows(std::size_t row_lo, std::size_t row_hi, const PackedPass& s, co
   flush_block(b, s);
 }
 
+// How far ahead of a row (in rows) the packed pass fetches the lines of its partners
+// (prefetch_row_lines): past nearly all of the rows' partners further on in memory order, the 99th
+// percentile of (partner - row) over every eighth listed pair with partner > row, plus an eighth.
+// (Granular, one cell plane plus a cell row: 700 rows at 1e4, 3,100 at 1e5, 13,900 at 1e6 particles,
+// where 10,000 was slower than no prefetch and 14,000 to 28,000 faster.)
+inline std::uint32_t forward_span(const NeighborList& list) {
+  std::vector<std::uint32_t> off;
+  for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
+    for (std::uint32_t q = (list.first[i] + 7) & ~7u; q < list.first[i + 1]; q += 8)
+      if (list.partner[q] > i) off.push_back(list.partner[q] - static_cast<std::uint32_t>(i));
+  if (off.empty()) return 0;
+  const auto at = off.begin() + static_cast<std::ptrdiff_t>(off.size() * 99 / 100);
+  std::nth_element(off.begin(), at, off.end());
+  return *at + *at / 8 + 64;
+}
+
 // The hot loop. kTally: accumulate stresses (sampling steps only, so other steps stay lean).
 // Shared by both passes: the pairs' squared reach, once per neighbour rebuild
 // (NeighborList::reach2): the same product (a_r + a_s + reach) * (a_r + a_s + reach) that the
@@ -396,13 +458,28 @@ inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const Inter
   const bool rebuilt = list.reach2.size() != list.partner.size() || list.row_image.size() + 1 != list.first.size();
   if (!rebuilt) return;
   list.reach2.resize(list.partner.size());
+  list.pair_kind.resize(list.partner.size());
+  // The squared reach of each kind, from its first pair; kind_reach2_exact stays true while every
+  // later pair of the kind has the same bits (every particle of a species has the species' radius).
+  bool seen[4] = {false, false, false, false};
+  list.kind_reach2_exact = true;
   for (std::size_t i = 0; i + 1 < list.first.size(); ++i)
     for (std::uint32_t q = list.first[i]; q < list.first[i + 1]; ++q) {
       const std::uint32_t j = list.partner[q];
       const double reach_dist = p.radius[i] + p.radius[j] + model.pair[p.species[i]][p.species[j]].reach;
-      list.reach2[q] = reach_dist * reach_dist;
+      const double r2 = reach_dist * reach_dist;
+      list.reach2[q] = r2;
+      const int k = 2 * p.species[i] + p.species[j];  // KindTable's index
+      list.pair_kind[q] = static_cast<std::uint8_t>(k);
+      if (!seen[k]) {
+        seen[k] = true;
+        list.kind_reach2[k] = r2;
+      } else if (list.kind_reach2[k] != r2) {
+        list.kind_reach2_exact = false;
+      }
     }
   mark_image_rows(p, list, box);
+  list.row_ahead = prefetch_pays(p.size()) ? forward_span(list) : 0;
   buf.team = 0;  // the split (below) is the list's
 }
 
@@ -410,7 +487,7 @@ inline void refresh_reach2(const ParticleSet& p, NeighborList& list, const Inter
 // straight into p.f / p.t. A team splits the rows into static blocks (ForceBuffers): each thread
 // sums its own particles' forces into p.f / p.t and a partner in another block into its foreign
 // buffer (`slot`), added after the loop (add_foreign_shares). The thread's rows of p.f / p.t are
-// zeroed here: nobody else writes them before the loop's end.
+// zeroed by the pass on the way (ForceZeroing): nobody else writes them before the loop's end.
 //
 // The split is made before the region (plan_team_rows) for the team the region is expected to
 // get, so that the region needs no barrier to agree on it; only a team of another size (the
@@ -427,6 +504,7 @@ struct TeamRows {
   std::size_t row_lo = 0, row_hi = 0;
   const std::int32_t* slot = nullptr;
   double* ff = nullptr;
+  ForceZeroing zero{};  // p.f / p.t of [row_lo, row_hi), zeroed by the pass on the way
 };
 inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceBuffers& buf, std::size_t n,
                                 int planned) {
@@ -443,8 +521,7 @@ inline TeamRows begin_team_rows(ParticleSet& p, const NeighborList& list, ForceB
   r.slot = r.direct ? nullptr : buf.slot.data();
   r.ff = r.direct ? nullptr : buf.f[r.t].data();
   if (!r.direct) std::fill(buf.f[r.t].begin(), buf.f[r.t].end(), 0.0);
-  for (std::vector<double>* a : {&p.fx, &p.fy, &p.fz, &p.tx, &p.ty, &p.tz})
-    std::fill(a->begin() + static_cast<std::ptrdiff_t>(r.row_lo), a->begin() + static_cast<std::ptrdiff_t>(r.row_hi), 0.0);
+  r.zero = {{p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()}, r.row_lo, r.row_hi};
   return r;
 }
 
@@ -472,33 +549,29 @@ inline void add_foreign_shares(ParticleSet& p, ForceBuffers& buf, const TeamRows
   }
 }
 
-// True when the packed pass pays: some species pair has repulsion or lubrication, so that most
-// pairs in reach need Eqs. (15)-(16) and (35). A dry packing (granular: 4% of the listed pairs in
-// reach, all of them contacts) keeps the one loop.
-inline bool packed_pays(const InteractionModel& model) {
-  const int ns = static_cast<int>(model.species.size());
-  for (int r = 0; r < ns && r < 2; ++r)
-    for (int s = 0; s < ns && s < 2; ++s)
-      if (model.pair[r][s].repulsion || model.pair[r][s].lubrication) return true;
-  return false;
-}
-
 // The packed pass (above) over this thread's rows: no stress tallies.
 template <bool kLeesEdwards>
 void packed_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                       const AmbientShear& flow, double dt, ForceBuffers& buf, const TeamRows& rows) {
   const double lub_shear = flow.lubrication_relative_to_flow ? flow.shear_rate : 0.0;  // as pair_pass
   const KindTable kinds = kind_table(model);
+  ForceZeroing zero = rows.zero;
   {
     const PackedPass pass{p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(),
                           p.wx.data(), p.wy.data(), p.wz.data(), p.radius.data(),
                           p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data(),
-                          rows.slot, rows.ff,
+                          rows.slot, rows.ff, &zero,
                           PairHistory{list.shear_x.data(), list.shear_y.data(), list.shear_z.data(), list.touching.data()},
                           &kinds, &model, flow.flow_velocity, flow.flow_rotation, box.le_velocity, lub_shear,
                           0.5 * lub_shear, dt, packed_pair_lanes()};
-    packed_rows<kLeesEdwards>(rows.row_lo, rows.row_hi, pass, box, p.species.data(), list.first.data(),
-                              list.partner.data(), list.reach2.data(), list.partner.size(), list.row_image.data());
+    const auto run = [&]<bool kKindReach>() {
+      packed_rows<kLeesEdwards, kKindReach>(rows.row_lo, rows.row_hi, pass, box, list.first.data(), list.partner.data(),
+                                            list.pair_kind.data(), list.reach2.data(), list.kind_reach2,
+                                            list.partner.size(), list.row_image.data(), list.row_ahead);
+    };
+    if (list.kind_reach2_exact) run.template operator()<true>();
+    else run.template operator()<false>();
+    zero.finish();
     add_foreign_shares(p, buf, rows);
   }
 }
@@ -520,6 +593,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
     const std::size_t row_lo = rows.row_lo, row_hi = rows.row_hi;
     const std::int32_t* __restrict slot = rows.slot;
     double* __restrict ff = rows.ff;
+    ForceZeroing zero = rows.zero;
     double* __restrict fx = p.fx.data();
     double* __restrict fy = p.fy.data();
     double* __restrict fz = p.fz.data();
@@ -711,6 +785,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
           b[5] += torque_s.z;
           continue;
         }
+        zero.ready(j);
         fx[j] -= f.x;
         fy[j] -= f.y;
         fz[j] -= f.z;
@@ -719,6 +794,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
         tz[j] += torque_s.z;
       }
       if (!in_reach) continue;  // fr_sum, tr_sum are zero: p.f / p.t unchanged
+      zero.ready(i);
       fx[i] += fr_sum.x;
       fy[i] += fr_sum.y;
       fz[i] += fr_sum.z;
@@ -733,6 +809,7 @@ void pair_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& 
 #pragma omp barrier
       }
     }
+    zero.finish();
     add_foreign_shares(p, buf, rows);
   }
 }
@@ -747,18 +824,16 @@ void pair_pass(ParticleSet& p, NeighborList& list, const InteractionModel& model
   pair_pass_rows<kTally, kLeesEdwards>(p, list, model, box, flow, dt, buf, tally, begin_team_rows(p, list, buf, n, planned));
 }
 
-// The pass of a step without tallies, over this thread's rows: the packed pass where it pays,
-// the one loop otherwise; the box kind chosen at compile time.
+// The pass of a step without tallies, over this thread's rows: the packed pass, the box kind
+// chosen at compile time. Also for a dry packing (granular: 4% of the listed pairs in reach, all of
+// them contacts), which kept the one loop until session 9: its screening loop, free of the
+// evaluation's registers, is the faster one there too (granular, 1 thread, 3000 steps, one binary
+// alternating: 4,000 particles 4.1e7 -> 5.6e7, 1e4 3.2e7 -> 4.1e7, 1e6 0.9-1.1e7 -> 1.8-1.9e7
+// particle-steps/s; docs/performance.md, "Linear cost and memory").
 void untallied_pass_rows(ParticleSet& p, NeighborList& list, const InteractionModel& model, const Box& box,
                          const AmbientShear& flow, double dt, ForceBuffers& buf, const TeamRows& rows) {
-  const bool packed = packed_pays(model);
-  if (box.lees_edwards) {
-    if (packed) packed_pass_rows<true>(p, list, model, box, flow, dt, buf, rows);
-    else pair_pass_rows<false, true>(p, list, model, box, flow, dt, buf, nullptr, rows);
-  } else {
-    if (packed) packed_pass_rows<false>(p, list, model, box, flow, dt, buf, rows);
-    else pair_pass_rows<false, false>(p, list, model, box, flow, dt, buf, nullptr, rows);
-  }
+  if (box.lees_edwards) packed_pass_rows<true>(p, list, model, box, flow, dt, buf, rows);
+  else packed_pass_rows<false>(p, list, model, box, flow, dt, buf, rows);
 }
 
 }  // namespace
