@@ -28,23 +28,28 @@ struct KrylovWork {
   }
 };
 
+// Both CGs' start: r = b - A x into w.r; true (st complete) where x already meets the threshold.
+template <class Apply>
+bool cg_start(const FluidGrid& g, int k_begin, int k_end, Apply& apply, const std::vector<double>& b,
+              const std::vector<double>& x, double threshold, KrylovWork& w, KrylovStats& st) {
+  st.threshold = threshold;
+  if (w.r.size() != g.storage_size()) w.resize(g.storage_size());
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = x[c]; });
+  apply(w.p, w.q);
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.r[c] = b[c] - w.q[c]; });
+  st.residual = std::max(0.0, g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); }));
+  if (st.residual > threshold) return false;
+  st.converged = std::isfinite(st.residual);
+  return true;
+}
+
 template <class Apply>
 KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&& apply,
                               const std::vector<double>& inv_diag, const std::vector<double>& b,
                               std::vector<double>& x, double threshold, int max_iterations,
                               KrylovWork& w) {
   KrylovStats st;
-  st.threshold = threshold;
-  if (w.r.size() != g.storage_size()) w.resize(g.storage_size());
-  // r = b - A x
-  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = x[c]; });
-  apply(w.p, w.q);
-  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.r[c] = b[c] - w.q[c]; });
-  st.residual = std::max(0.0, g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); }));
-  if (!(st.residual > threshold)) {
-    st.converged = std::isfinite(st.residual);
-    return st;
-  }
+  if (cg_start(g, k_begin, k_end, apply, b, x, threshold, w, st)) return st;
   // The updates ride along in the sweeps of the reductions that read them (sum and for_each visit
   // the cells in the same order, so the sums are those of separate sweeps, bit for bit).
   double rz = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) {
@@ -90,17 +95,7 @@ KrylovStats preconditioned_cg_with(const FluidGrid& g, int k_begin, int k_end, A
                                    std::vector<double>& x, double threshold, int max_iterations,
                                    KrylovWork& w) {
   KrylovStats st;
-  st.threshold = threshold;
-  if (w.r.size() != g.storage_size()) w.resize(g.storage_size());
-  // r = b - A x
-  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = x[c]; });
-  apply(w.p, w.q);
-  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.r[c] = b[c] - w.q[c]; });
-  st.residual = std::max(0.0, g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(w.r[c]); }));
-  if (!(st.residual > threshold)) {
-    st.converged = std::isfinite(st.residual);
-    return st;
-  }
+  if (cg_start(g, k_begin, k_end, apply, b, x, threshold, w, st)) return st;
   double rz = precondition(w.r, w.z);
   g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c]; });
   for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
