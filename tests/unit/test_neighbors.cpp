@@ -1,7 +1,9 @@
 // Neighbour list: complete against brute force (periodic images included), and contact
 // histories carried across rebuilds and re-sorting by global id.
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -269,4 +271,50 @@ TEST(NeighborList, ImageRowsStayExactBetweenRebuilds) {
   l.wraps_between_builds = true;
   mark_image_rows(p, l, box);
   for (std::uint8_t m : l.row_image) EXPECT_EQ(m, 1);
+}
+
+TEST(NeighborList, ATeamBuildsTheListOfOneThread) {
+  // sort_by_cell permutes the arrays with a team and list_pairs lists its rows in one block per
+  // thread: 1, 2 and 3 threads must give the same order, the same rows and partners and the same
+  // histories carried over, to the bit (6,000 particles: above the parallel threshold).
+  Box box;
+  box.set_size({150e-6, 150e-6, 150e-6});
+  struct Built {
+    std::vector<double> x, shear_x;
+    std::vector<std::uint32_t> order, first, partner;
+    std::vector<std::uint8_t> touching;
+  };
+  auto build = [&](int team) {
+    omp_set_num_threads(team);
+    ParticleSet p = random_particles(6000, box, 41);
+    NeighborBuilder b;
+    b.configure(box, 10.5e-6, 0.5e-6);
+    NeighborList l;
+    l.skin = 0.5e-6;
+    std::vector<std::uint32_t> order;
+    const std::vector<double> cut2{11e-6 * 11e-6};
+    b.build(p, l, box, cut2, 1, order);
+    for (std::size_t k = 0; k < l.partner.size(); ++k) {  // histories to carry over
+      l.shear_x[k] = 1e-9 * static_cast<double>(k);
+      l.touching[k] = k % 3 == 0;
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = std::fmod(p.x[i] + 2e-7 * static_cast<double>(i % 5), box.L.x);
+    b.build(p, l, box, cut2, 1, order);
+    Built out{p.x, l.shear_x, order, l.first, l.partner, {}};
+    out.touching.assign(l.touching.begin(), l.touching.end());
+    return out;
+  };
+  const int before = omp_get_max_threads();
+  const Built one = build(1);
+  EXPECT_GT(one.partner.size(), 6000u);
+  for (int team : {2, 3}) {
+    const Built t = build(team);
+    EXPECT_EQ(t.x, one.x) << team;
+    EXPECT_EQ(t.order, one.order) << team;
+    EXPECT_EQ(t.first, one.first) << team;
+    EXPECT_EQ(t.partner, one.partner) << team;
+    EXPECT_EQ(t.shear_x, one.shear_x) << team;
+    EXPECT_EQ(t.touching, one.touching) << team;
+  }
+  omp_set_num_threads(before);
 }

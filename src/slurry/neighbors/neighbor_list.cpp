@@ -1,6 +1,8 @@
 #include "slurry/core/parallel.hpp"
 #include "slurry/neighbors/neighbor_list.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -159,7 +161,14 @@ void NeighborBuilder::sort_by_cell(ParticleSet& p, const Box& box, std::vector<s
     fill.assign(cell_start_.begin(), cell_start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order[fill[cell_of_[i]]++] = static_cast<std::uint32_t>(i);
   }
-  for (auto* v : p.double_arrays()) permute(*v, order, scratch_);
+  // The arrays permuted by a team, one array at a time per thread, each thread with its own
+  // scratch (a rebuild of the resolved Table I cell spent about a third of its time here).
+  auto arrays = p.double_arrays();
+  const int team = n >= kParallelThreshold ? std::max(1, omp_get_max_threads()) : 1;
+  if (static_cast<int>(scratch_.size()) < team) scratch_.resize(static_cast<std::size_t>(team));
+#pragma omp parallel for schedule(static) num_threads(team) if (team > 1)
+  for (std::size_t a = 0; a < arrays.size(); ++a)
+    permute(*arrays[a], order, scratch_[static_cast<std::size_t>(omp_get_thread_num())]);
   permute(p.species, order, scratch_int_);
   permute(p.id, order, scratch_id_);
 }
@@ -186,31 +195,50 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
   kept_.erase(std::unique(kept_.begin(), kept_.end(), [](const PairHistory& a, const PairHistory& b) { return a.key() == b.key(); }),
               kept_.end());
   list.first.assign(n + 1, 0);
-  list.partner.clear();
-  // One loop, compiled twice: without ghosts (one rank) it is the loop of before issue 8.
+  // The rows in one block per thread, each listing into its own buffer, then concatenated: a row's
+  // partners come in the same (stencil, cell, member) order whatever the blocks, so the list is
+  // the one a single loop makes. One loop, compiled twice: without ghosts (one rank) it is the
+  // loop of before issue 8.
+  const std::size_t blocks = n >= kParallelThreshold ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : 1;
+  if (block_partners_.size() < blocks) block_partners_.resize(blocks);
   const auto scan = [&](auto with_ghosts) {
     constexpr bool kGhosts = decltype(with_ghosts)::value;
-    for (std::size_t i = 0; i < n; ++i) {
-      list.first[i] = static_cast<std::uint32_t>(list.partner.size());
-      const Vec3 xi = p.position(i);
-      const std::int64_t idi = p.id[i];
-      const int si = p.species[i];
-      [[maybe_unused]] const bool ghost_i = kGhosts && i >= n_owned;
-      for (int c : stencil_[cell_of_[i]]) {
-        for (std::uint32_t m = cell_start_[c]; m < cell_start_[c + 1]; ++m) {
-          const std::uint32_t j = kGhosts ? members_[m] : m;
-          if (p.id[j] <= idi) continue;
-          if constexpr (kGhosts)
-            if (ghost_i && j >= n_owned) continue;
-          int zs;
-          const Vec3 d = box.minimum_image(p.position(j) - xi, zs);
-          if (norm2(d) < pair_cut2[si * n_species + p.species[j]]) list.partner.push_back(j);
+#pragma omp parallel for schedule(static) if (blocks > 1)
+    for (std::size_t b = 0; b < blocks; ++b) {
+      std::vector<std::uint32_t>& out = block_partners_[b];
+      out.clear();
+      for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i) {
+        list.first[i] = static_cast<std::uint32_t>(out.size());  // within the block, shifted below
+        const Vec3 xi = p.position(i);
+        const std::int64_t idi = p.id[i];
+        const int si = p.species[i];
+        [[maybe_unused]] const bool ghost_i = kGhosts && i >= n_owned;
+        for (int c : stencil_[cell_of_[i]]) {
+          for (std::uint32_t m = cell_start_[c]; m < cell_start_[c + 1]; ++m) {
+            const std::uint32_t j = kGhosts ? members_[m] : m;
+            if (p.id[j] <= idi) continue;
+            if constexpr (kGhosts)
+              if (ghost_i && j >= n_owned) continue;
+            int zs;
+            const Vec3 d = box.minimum_image(p.position(j) - xi, zs);
+            if (norm2(d) < pair_cut2[si * n_species + p.species[j]]) out.push_back(j);
+          }
         }
       }
     }
   };
   if (direct) scan(std::false_type{});
   else scan(std::true_type{});
+  std::vector<std::size_t> base(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) base[b + 1] = base[b] + block_partners_[b].size();
+  list.partner.resize(base[blocks]);
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    std::copy(block_partners_[b].begin(), block_partners_[b].end(),
+              list.partner.begin() + static_cast<std::ptrdiff_t>(base[b]));
+    for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i)
+      list.first[i] += static_cast<std::uint32_t>(base[b]);
+  }
   list.first[n] = static_cast<std::uint32_t>(list.partner.size());
 
   // 4. Histories back onto the new list.
@@ -221,6 +249,7 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
   list.touching.assign(np, 0);
   list.reach2.clear();  // the pair pass refills it for the new pairs
   if (!kept_.empty()) {
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i)
       for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k) {
         const std::uint64_t key = pair_key(p.id[i], p.id[list.partner[k]]);

@@ -117,7 +117,8 @@ class NeighborBuilder {
   std::vector<std::vector<int>> stencil_;  // unique neighbour cells of each cell
   // Scratch for history carry-over (kept between builds: no allocation once warm).
   std::vector<PairHistory> kept_;
-  std::vector<double> scratch_;
+  std::vector<std::vector<double>> scratch_;             // one per thread of sort_by_cell's team
+  std::vector<std::vector<std::uint32_t>> block_partners_;  // list_pairs' rows, one block per thread
   std::vector<std::int64_t> scratch_id_;
   std::vector<int> scratch_int_;
 };
