@@ -1,16 +1,16 @@
 // The coupling's kernels at 2, 4 or 8 particles or cells per register (coupling_lanes.hpp): u_e(x_r)
-// and the drag table. The kernels, coupling_lanes.inc, are included once per width, in a namespace with its vector types and,
-// for AVX2 and AVX-512, under a target pragma; which width runs is chosen at run time with the
-// pair kernel's (packed_pair_lanes). Built with -ffp-contract=off (CMakeLists.txt): no width may
-// fuse a multiply and an add that velocity_at rounds twice.
+// and the drag table. The kernels, coupling_lanes.inc, are included once per width, in a namespace
+// with its vector types and, for AVX2 and AVX-512, under a target pragma; which width runs is chosen
+// at run time with the pair kernel's (packed_pair_lanes). Built with -ffp-contract=off
+// (CMakeLists.txt): no width may fuse a multiply and an add that the scalar forms round twice.
 #include "slurry/coupling/coupling_lanes.hpp"
 
 #include <cmath>
-
-#include "slurry/core/fast_math.hpp"
-#include "slurry/coupling/drag.hpp"
+#include <string>
 
 #include "slurry/core/error.hpp"
+#include "slurry/core/fast_math.hpp"
+#include "slurry/coupling/drag.hpp"
 #include "slurry/interactions/pair_forces.hpp"
 
 #pragma GCC diagnostic ignored "-Wpsabi"  // vector arguments of internal functions only
