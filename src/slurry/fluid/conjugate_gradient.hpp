@@ -43,6 +43,23 @@ bool cg_start(const FluidGrid& g, int k_begin, int k_end, Apply& apply, const st
   return true;
 }
 
+// Both CGs' step along p: q = A p, alpha = r.z / p.q, x += alpha p, r -= alpha q (the updates in the
+// residual's max-norm sweep); false, nothing updated, where p.q is not positive (breakdown or NaN).
+template <class Apply>
+bool cg_advance(const FluidGrid& g, int k_begin, int k_end, Apply& apply, double rz, std::vector<double>& x,
+                KrylovWork& w, KrylovStats& st) {
+  apply(w.p, w.q);
+  const double pq = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.p[c] * w.q[c]; });
+  if (!(pq > 0)) return false;
+  const double alpha = rz / pq;
+  st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) {
+    x[c] += alpha * w.p[c];
+    w.r[c] -= alpha * w.q[c];
+    return std::abs(w.r[c]);
+  });
+  return true;
+}
+
 template <class Apply>
 KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&& apply,
                               const std::vector<double>& inv_diag, const std::vector<double>& b,
@@ -58,15 +75,7 @@ KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&
     return w.r[c] * w.z[c];
   });
   for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
-    apply(w.p, w.q);
-    const double pq = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.p[c] * w.q[c]; });
-    if (!(pq > 0)) break;  // breakdown (or NaN): report not converged
-    const double alpha = rz / pq;
-    st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) {
-      x[c] += alpha * w.p[c];
-      w.r[c] -= alpha * w.q[c];
-      return std::abs(w.r[c]);
-    });
+    if (!cg_advance(g, k_begin, k_end, apply, rz, x, w, st)) break;  // breakdown (or NaN): not converged
     if (st.residual <= threshold) {
       st.converged = true;
       return st;
@@ -100,15 +109,7 @@ KrylovStats preconditioned_cg_with(const FluidGrid& g, int k_begin, int k_end, A
   g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c]; });
   for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
     if (!(rz > 0) || !std::isfinite(rz)) break;  // M not SPD on r, or NaN: not converged
-    apply(w.p, w.q);
-    const double pq = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) { return w.p[c] * w.q[c]; });
-    if (!(pq > 0)) break;  // breakdown (or NaN): report not converged
-    const double alpha = rz / pq;
-    st.residual = g.max(k_begin, k_end, [&](int, int, int, std::size_t c) {
-      x[c] += alpha * w.p[c];
-      w.r[c] -= alpha * w.q[c];
-      return std::abs(w.r[c]);
-    });
+    if (!cg_advance(g, k_begin, k_end, apply, rz, x, w, st)) break;  // breakdown (or NaN): not converged
     if (st.residual <= threshold) {
       st.converged = true;
       return st;
