@@ -1,9 +1,9 @@
 #pragma once
 // Matrix-free preconditioned conjugate gradient on the fluid grid, shared by the pressure
 // projection and the implicit momentum predictor. The operator is a callable
-// apply(p, q): q = A p on the unknowns (it may fill p's halo first); the preconditioner is the
-// inverse diagonal (Jacobi), or a callable (preconditioned_cg_with). Unknowns are the owned (i, j) and k in [k_begin, k_end); entries
-// outside stay untouched. Stopping: max|b - A x| <= threshold (the max norm, because mass
+// apply(p, q): q = A p on the unknowns (it may fill p's halo first); the preconditioner a
+// callable (preconditioned_cg_with) or the inverse diagonal (preconditioned_cg, Jacobi). Unknowns
+// are the owned (i, j) and k in [k_begin, k_end); entries outside stay untouched. Stopping: max|b - A x| <= threshold (the max norm, because mass
 // conservation is judged cell by cell). Dot products and norms go through FluidGrid::sum/max,
 // i.e. through the global reductions.
 #include <algorithm>
@@ -28,7 +28,7 @@ struct KrylovWork {
   }
 };
 
-// Both CGs' start: r = b - A x into w.r; true (st complete) where x already meets the threshold.
+// The CG's start: r = b - A x into w.r; true (st complete) where x already meets the threshold.
 template <class Apply>
 bool cg_start(const FluidGrid& g, int k_begin, int k_end, Apply& apply, const std::vector<double>& b,
               const std::vector<double>& x, double threshold, KrylovWork& w, KrylovStats& st) {
@@ -43,7 +43,7 @@ bool cg_start(const FluidGrid& g, int k_begin, int k_end, Apply& apply, const st
   return true;
 }
 
-// Both CGs' step along p: q = A p, alpha = r.z / p.q, x += alpha p, r -= alpha q (the updates in the
+// The CG's step along p: q = A p, alpha = r.z / p.q, x += alpha p, r -= alpha q (the updates in the
 // residual's max-norm sweep); false, nothing updated, where p.q is not positive (breakdown or NaN).
 template <class Apply>
 bool cg_advance(const FluidGrid& g, int k_begin, int k_end, Apply& apply, double rz, std::vector<double>& x,
@@ -60,44 +60,10 @@ bool cg_advance(const FluidGrid& g, int k_begin, int k_end, Apply& apply, double
   return true;
 }
 
-template <class Apply>
-KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&& apply,
-                              const std::vector<double>& inv_diag, const std::vector<double>& b,
-                              std::vector<double>& x, double threshold, int max_iterations,
-                              KrylovWork& w) {
-  KrylovStats st;
-  if (cg_start(g, k_begin, k_end, apply, b, x, threshold, w, st)) return st;
-  // The updates ride along in the sweeps of the reductions that read them (sum and for_each visit
-  // the cells in the same order, so the sums are those of separate sweeps, bit for bit).
-  double rz = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) {
-    w.z[c] = inv_diag[c] * w.r[c];
-    w.p[c] = w.z[c];
-    return w.r[c] * w.z[c];
-  });
-  for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
-    if (!cg_advance(g, k_begin, k_end, apply, rz, x, w, st)) break;  // breakdown (or NaN): not converged
-    if (st.residual <= threshold) {
-      st.converged = true;
-      return st;
-    }
-    const double rz_new = g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) {
-      w.z[c] = inv_diag[c] * w.r[c];
-      return w.r[c] * w.z[c];
-    });
-    const double beta = rz_new / rz;
-    rz = rz_new;
-    g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.p[c] = w.z[c] + beta * w.p[c]; });
-  }
-  st.iterations = std::min(st.iterations, max_iterations);
-  st.converged = false;
-  return st;
-}
-
-// The same iteration with any symmetric positive definite preconditioner M: precondition(r, z)
-// sets z = M^-1 r on the unknowns and returns the global sum of r z over them (collective on a
-// brick, like FluidGrid::sum). The pressure's z-line preconditioner (line_pressure_solver.hpp)
-// uses it; preconditioned_cg above stays the Jacobi one, its updates fused into the reductions.
-// A non-finite rz or p q (NaN input, a singular M) ends the loop unconverged.
+// PCG with any symmetric positive definite preconditioner M: precondition(r, z) sets z = M^-1 r on
+// the unknowns and returns the global sum of r z over them (collective on a brick, like
+// FluidGrid::sum). The pressure's z-line preconditioner (line_pressure_solver.hpp) and the Jacobi
+// one below use it. A non-finite rz or p q (NaN input, a singular M) ends the loop unconverged.
 template <class Apply, class Precondition>
 KrylovStats preconditioned_cg_with(const FluidGrid& g, int k_begin, int k_end, Apply&& apply,
                                    Precondition&& precondition, const std::vector<double>& b,
@@ -122,6 +88,23 @@ KrylovStats preconditioned_cg_with(const FluidGrid& g, int k_begin, int k_end, A
   st.iterations = std::min(st.iterations, max_iterations);
   st.converged = false;
   return st;
+}
+
+// Jacobi-preconditioned CG (M = the diagonal, given inverted): z = inv_diag r rides along in the
+// sweep of r.z (sum and for_each visit the cells in the same order, so the sums are those of
+// separate sweeps, bit for bit).
+template <class Apply>
+KrylovStats preconditioned_cg(const FluidGrid& g, int k_begin, int k_end, Apply&& apply,
+                              const std::vector<double>& inv_diag, const std::vector<double>& b,
+                              std::vector<double>& x, double threshold, int max_iterations,
+                              KrylovWork& w) {
+  const auto jacobi = [&](const std::vector<double>& r, std::vector<double>& z) {
+    return g.sum(k_begin, k_end, [&](int, int, int, std::size_t c) {
+      z[c] = inv_diag[c] * r[c];
+      return r[c] * z[c];
+    });
+  };
+  return preconditioned_cg_with(g, k_begin, k_end, apply, jacobi, b, x, threshold, max_iterations, w);
 }
 
 }  // namespace slurry
