@@ -819,6 +819,52 @@ TEST(DiFeliceDrag, FastMathFormWithinRoundOffOfLibmAndTheTableGivesItsBits) {
   }
 }
 
+TEST(CouplingExchange, BetaPerParticleIsTheDirectSumWhateverRadiiComeAndGo) {
+  // beta_r = sum_c w_rc beta_c(a_r) (Eq. 22), beta_c(a) Di Felice's with the cell's eps and slip,
+  // evaluated here directly per share; to_fluid tabulates beta_c(a) for the first four radii it
+  // meets (kept from call to call, each row's slot found in the pass over the rows). Two radii,
+  // then a third met later (added to the table), then six (two beyond the table: evaluated
+  // directly), then the radii changed on the same rows: the same bits every time. A slot pointing
+  // at another radius' table, or a table kept stale, fails it.
+  const Vec3 L{240e-6, 200e-6, 300e-6};
+  FluidSolver fluid(small_fluid({8, 6, 10}, L, {0.01, 0.002, 0}));
+  fluid.initialise_simple_shear();
+  const FluidGrid& g = fluid.grid();
+  ParticleSet p = random_suspension(L, 9000, 41, 2e-3);
+  FluidParticleCoupling c(g, fluid.params());
+  auto check = [&](const char* what) {
+    c.to_fluid(p, fluid);
+    ParticleCellShares fresh;
+    compute_shares(g, p.x, p.y, p.z, p.radius, fresh);
+    const auto eps = c.void_fraction();
+    const auto u_p = c.solid_velocity();
+    const auto beta = c.particle_drag_coefficient();
+    ASSERT_EQ(beta.size(), p.size()) << what;
+    std::size_t wrong = 0;
+    for (std::size_t r = 0; r < p.size(); ++r) {
+      double b = 0;
+      for (const CellShare& s : fresh.of(r)) {
+        const int i = static_cast<int>(s.cell % static_cast<std::uint32_t>(g.nx()));
+        const int j = static_cast<int>(s.cell / static_cast<std::uint32_t>(g.nx()) % static_cast<std::uint32_t>(g.ny()));
+        const int k = static_cast<int>(s.cell / static_cast<std::uint32_t>(g.nx() * g.ny()));
+        ASSERT_EQ(g.packed_index(i, j, k), s.cell);
+        const double slip = norm(fluid.cell_velocity(i, j, k) - u_p[s.cell]);
+        b += s.fraction * di_felice_beta(p.radius[r], slip, eps[s.cell], fluid.params().density, fluid.params().viscosity);
+      }
+      if (b != beta[r]) ++wrong;
+    }
+    EXPECT_EQ(wrong, 0u) << what;
+  };
+  check("two radii");
+  for (std::size_t r = 0; r < p.size(); r += 5) p.radius[r] = 6e-6;
+  check("a third radius met later");
+  const double six[] = {4e-6, 5e-6, 6e-6, 7e-6, 8e-6, 9e-6};
+  for (std::size_t r = 0; r < p.size(); ++r) p.radius[r] = six[(r * 7) % 6];
+  check("six radii");
+  for (std::size_t r = 0; r < p.size(); ++r) p.radius[r] = six[(r * 5 + 3) % 6];
+  check("six radii on other rows");
+}
+
 TEST(CouplingExchange, DragCoefficientPerCellIsDiFeliceWithTheCellSlip) {
   // One particle deep inside one cell: beta_r = beta(a, |u_e,c - u_p,c|, eps_c) and
   // n beta = beta_r / V_c; the drag is beta_r (u_e(x_r) - u_r).

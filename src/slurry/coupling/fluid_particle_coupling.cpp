@@ -157,7 +157,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   follow_ids(p);
 
   // Steps 1-3's per-cell sums, in fixed chunks of rows (particle_chunks.hpp: the same bits for
-  // any team); per chunk, one pass for the new rows, one for the sums:
+  // any team); per chunk, one pass over its rows:
   // 1. The drag the particles received over the interval that ends now (Eq. 19): its mean per
   //    particle, given to the cells with the shares that were in force during the interval
   //    (the old row, read before the new one replaces it).
@@ -165,6 +165,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   //    particle that moved less than its slack along each axis since its row was computed keeps
   //    its row (the same cells and fractions that recomputing would give).
   // 3 (sums). Solid momentum per cell, divided by the solid volume below.
+  // The new rows go to the chunk's own buffer, then into place once every chunk's length is known.
   const bool have_interval = steps_accumulated_ > 0 && drag_sum_[0].size() == n && shares_.particles() == n;
   std::fill(drag_sum_cell_.begin(), drag_sum_cell_.end(), Vec3{});
   std::fill(solid_volume_.begin(), solid_volume_.end(), 0.0);
@@ -172,6 +173,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   Vec3 particle_total{};
   split_into_chunks(n, chunks_);
   const std::size_t n_chunks = chunks_.size();
+  row_slot_.resize(n);
   {
     const double inv = have_interval ? 1.0 / static_cast<double>(steps_accumulated_) : 0.0;
     const bool known = shares_.particles() == n && share_position_.size() == n && share_radius_.size() == n &&
@@ -187,21 +189,20 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     double* vsol = solid_volume_.data();
     Vec3* mom = u_p_.data();
     Vec3* dcell = drag_sum_cell_.data();
+    const std::array<double, kTabulatedRadii> radii = radii_;  // as the last call left it
+    const int n_radii = n_radii_;
     // One parallel region, three passes (a fork per pass costs a wake-up of the team under
     // OMP_WAIT_POLICY=passive, ./run's default).
 #pragma omp parallel if (n >= kParallelThreshold)
     {
-      // Pass A per chunk: the interval's drag from the old rows; which rows are kept and how long
-      // each new row is (a recomputed row goes to the chunk's own buffer).
 #pragma omp for schedule(static)
       for (std::size_t k = 0; k < n_chunks; ++k) {
         ParticleChunk& ch = chunks_[k];
         ch.share.clear();
-        ch.row_length.resize(ch.end - ch.begin);
-        ch.recomputed.resize(ch.end - ch.begin);
+        ch.row_end.resize(ch.end - ch.begin);
         ch.open_sums(nc, kW);
+        ch.new_radius = false;
         Vec3 total{};
-        std::size_t count = 0;
         for (std::size_t r = ch.begin; r < ch.end; ++r) {
           if (have_interval) {
             const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
@@ -216,52 +217,26 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
           }
           const Vec3 x = p.position(r);
           const double a = p.radius[r];
+          // The row's slot in the beta table (selects, no branch: the radii alternate at random).
+          std::uint8_t slot = n_radii < kTabulatedRadii ? kNewSlot : kNoSlot;
+          for (int m = n_radii - 1; m >= 0; --m) slot = a == radii[static_cast<std::size_t>(m)] ? static_cast<std::uint8_t>(m) : slot;
+          row_slot_[r] = slot;
+          ch.new_radius |= slot == kNewSlot;
           const Vec3 d = x - share_position_[r], slack = share_slack_[r];
-          const std::size_t q = r - ch.begin;
+          const std::size_t before = ch.share.size();
           if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
               std::abs(d.z) < slack.z) {
-            ch.row_length[q] = shares_.of(r).size();
-            ch.recomputed[q] = 0;
+            const auto row = shares_.of(r);
+            ch.share.insert(ch.share.end(), row.begin(), row.end());
           } else {
-            const std::size_t before = ch.share.size();
             divided_shares(g, x, a, ch.share, share_slack_[r]);
             share_position_[r] = x;
             share_radius_[r] = a;
-            ch.row_length[q] = ch.share.size() - before;
-            ch.recomputed[q] = 1;
           }
-          count += ch.row_length[q];
-        }
-        ch.particle_total = total;
-        ch.count = count;
-      }
-#pragma omp single
-      {
-        std::size_t shares_total = 0;
-        for (ParticleChunk& ch : chunks_) {
-          ch.base = shares_total;
-          shares_total += ch.count;
-          particle_total += ch.particle_total;
-        }
-        out.offset.resize(n + 1);
-        out.offset[0] = 0;
-        out.share.resize(shares_total);
-      }
-      // Pass B per chunk: the new rows written in place (kept or recomputed), their solid volume
-      // and momentum.
-#pragma omp for schedule(static)
-      for (std::size_t k = 0; k < n_chunks; ++k) {
-        ParticleChunk& ch = chunks_[k];
-        std::size_t at = ch.base, fresh = 0;
-        for (std::size_t r = ch.begin; r < ch.end; ++r) {
-          const std::size_t q = r - ch.begin, len = ch.row_length[q];
-          const CellShare* row = ch.recomputed[q] ? ch.share.data() + fresh : shares_.of(r).data();
-          if (ch.recomputed[q]) fresh += len;
-          const double vp = sphere_volume(p.radius[r]);
+          const double vp = sphere_volume(a);
           const Vec3 u = p.velocity(r);
-          for (std::size_t m = 0; m < len; ++m) {
-            const CellShare c = row[m];
-            out.share[at + m] = c;
+          for (std::size_t m = before; m < ch.share.size(); ++m) {
+            const CellShare c = ch.share[m];
             const double w = c.fraction * vp;
             double* s = ch.at(c.cell, kW);
             s[3] += w;  // as solid_volume_per_cell
@@ -269,9 +244,39 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
             s[5] += w * u.y;
             s[6] += w * u.z;
           }
-          at += len;
-          out.offset[r + 1] = at;
+          ch.row_end[r - ch.begin] = ch.share.size();
         }
+        ch.particle_total = total;
+      }
+#pragma omp single
+      {
+        std::size_t shares_total = 0;
+        for (ParticleChunk& ch : chunks_) {
+          ch.base = shares_total;
+          shares_total += ch.share.size();
+          particle_total += ch.particle_total;
+          // Radii met for the first time (the first call, or new particles): into the table in
+          // row order while it has room.
+          if (!ch.new_radius) continue;
+          for (std::size_t r = ch.begin; r < ch.end; ++r) {
+            if (row_slot_[r] != kNewSlot) continue;
+            const double a = p.radius[r];
+            int m = 0;
+            while (m < n_radii_ && radii_[static_cast<std::size_t>(m)] != a) ++m;
+            if (m == n_radii_ && n_radii_ < kTabulatedRadii) radii_[static_cast<std::size_t>(n_radii_++)] = a;
+            row_slot_[r] = m < n_radii_ ? static_cast<std::uint8_t>(m) : kNoSlot;
+          }
+        }
+        out.offset.resize(n + 1);
+        out.offset[0] = 0;
+        out.share.resize(shares_total);
+      }
+      // The new rows into place.
+#pragma omp for schedule(static)
+      for (std::size_t k = 0; k < n_chunks; ++k) {
+        const ParticleChunk& ch = chunks_[k];
+        std::copy(ch.share.begin(), ch.share.end(), out.share.begin() + static_cast<std::ptrdiff_t>(ch.base));
+        for (std::size_t r = ch.begin; r < ch.end; ++r) out.offset[r + 1] = ch.base + ch.row_end[r - ch.begin];
       }
       // The chunks' sums, per cell in chunk order.
 #pragma omp for schedule(static)
@@ -338,15 +343,8 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   //    touch, directly beyond them. n beta in chunks as the sums above.
   beta_.resize(n);
   std::fill(n_beta_.begin(), n_beta_.end(), 0.0);
-  constexpr int kTabulatedRadii = 4;
-  double radii[kTabulatedRadii];
-  int n_radii = 0;
-  for (std::size_t r = 0; r < n && n_radii < kTabulatedRadii; ++r) {
-    const double a = p.radius[r];
-    int k = 0;
-    while (k < n_radii && radii[k] != a) ++k;
-    if (k == n_radii) radii[n_radii++] = a;
-  }
+  const int n_radii = n_radii_;
+  const std::array<double, kTabulatedRadii> radii = radii_;
   beta_table_.assign(kTabulatedRadii * nc, -1.0);  // -1: not evaluated (no particle of this rank there)
   constexpr std::size_t kTableCells = 256;  // per task: several cells per register (coupling_lanes.hpp)
   const std::size_t cell_blocks = (nc + kTableCells - 1) / kTableCells;
@@ -366,9 +364,8 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
       ch.open_sums(nc, 1);
       for (std::size_t r = ch.begin; r < ch.end; ++r) {
         const double a = p.radius[r];
-        int slot = 0;
-        while (slot < n_radii && radii[slot] != a) ++slot;
-        const double* tab = slot < n_radii ? beta_table_.data() + static_cast<std::size_t>(slot) * nc : nullptr;
+        const std::uint8_t slot = row_slot_[r];
+        const double* tab = slot != kNoSlot ? beta_table_.data() + static_cast<std::size_t>(slot) * nc : nullptr;
         double b = 0.0;
         for (const CellShare& s : shares_.of(r)) {
           const double bcell = tab ? tab[s.cell] : di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);

@@ -168,6 +168,14 @@ class FluidParticleCoupling : public ParticleRider {
   ParticleCellShares shares_scratch_;
   std::vector<ParticleChunk> chunks_;  // to_fluid's work: its fixed chunks of rows (particle_chunks.hpp)
   std::vector<char> holds_solid_;      // to_fluid's work: the cells this rank's particles touch
+  // to_fluid's work: the radii beta_c(a) is tabulated for (the first kTabulatedRadii met, kept
+  // from call to call: a table entry gives the bits of the direct evaluation, so which radii are
+  // in it changes no result) and each row's slot in that table (kNoSlot: evaluated directly).
+  static constexpr int kTabulatedRadii = 4;
+  static constexpr std::uint8_t kNoSlot = 0xff, kNewSlot = 0xfe;
+  std::array<double, kTabulatedRadii> radii_{};
+  int n_radii_ = 0;
+  std::vector<std::uint8_t> row_slot_;
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 

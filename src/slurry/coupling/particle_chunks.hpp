@@ -20,11 +20,10 @@ namespace slurry {
 
 struct ParticleChunk {
   std::size_t begin = 0, end = 0;      // its rows [begin, end)
-  std::vector<std::size_t> row_length;  // of each of its new rows
-  std::vector<char> recomputed;          // row q recomputed (1) or kept (0)
-  std::vector<CellShare> share;          // the recomputed rows' shares, row after row
-  std::size_t count = 0;                 // shares in its new rows
-  std::size_t base = 0;                  // where its rows start in the concatenated rows
+  std::vector<std::size_t> row_end;  // where each of its new rows ends in `share`
+  std::vector<CellShare> share;       // its new rows (kept or recomputed), row after row
+  std::size_t base = 0;               // where its rows start in the concatenated rows
+  bool new_radius = false;            // a row's radius is not in the beta table yet
   std::vector<double> sums;            // `width` sums per cell
   Vec3 particle_total;                 // sum of its particles' interval drag
 
