@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
@@ -20,29 +21,34 @@ namespace {
 
 double sphere_volume(double a) { return 4.0 / 3.0 * std::numbers::pi * a * a * a; }
 
+// The re-sorts below run after every neighbour build: each fills a scratch array kept from call
+// to call and swaps it in (a fresh array per call was a fresh mapping of pages for the kernel to
+// fault in and zero, every time).
 template <class T>
-void permute(std::vector<T>& v, const std::vector<std::size_t>& from) {
+void permute(std::vector<T>& v, const std::vector<std::size_t>& from, std::vector<T>& scratch) {
   if (v.size() != from.size()) return;
-  std::vector<T> out(v.size());
-  for (std::size_t r = 0; r < from.size(); ++r) out[r] = v[from[r]];
-  v.swap(out);
+  scratch.resize(v.size());
+  for (std::size_t r = 0; r < from.size(); ++r) scratch[r] = v[from[r]];
+  v.swap(scratch);
 }
 
-void permute3(std::array<std::vector<double>, 3>& v, const std::vector<std::size_t>& from) {
-  for (std::vector<double>& c : v) permute(c, from);
+void permute3(std::array<std::vector<double>, 3>& v, const std::vector<std::size_t>& from,
+              std::vector<double>& scratch) {
+  for (std::vector<double>& c : v) permute(c, from, scratch);
 }
 
-void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from) {
+void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from, ParticleCellShares& scratch) {
   if (s.particles() != from.size()) return;
-  ParticleCellShares out;
+  ParticleCellShares& out = scratch;
   out.offset.resize(from.size() + 1);
   out.offset[0] = 0;
+  out.share.clear();
   out.share.reserve(s.share.size());
   for (std::size_t r = 0; r < from.size(); ++r) {
     for (const CellShare& c : s.of(from[r])) out.share.push_back(c);
     out.offset[r + 1] = out.share.size();
   }
-  s = std::move(out);
+  std::swap(s, out);
 }
 
 // The per-DEM-step rows: f += beta (u_e - v) + F_b (Eqs. 18, 14), and the drag into the interval's sum.
@@ -102,7 +108,8 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
     return RuntimeFailure(fmt::format("fluid-particle coupling: particle id {} unknown since the last coupling "
                                       "(call to_fluid after inserting particles)", id));
   };
-  std::vector<std::size_t> from(n);
+  std::vector<std::size_t>& from = follow_from_;
+  from.resize(n);
   const auto [lo, hi] = std::minmax_element(ids_.begin(), ids_.end());
   constexpr std::size_t kNone = ~std::size_t{0};
   const std::uint64_t id_span = static_cast<std::uint64_t>(*hi) - static_cast<std::uint64_t>(*lo);  // no overflow
@@ -110,7 +117,8 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
     // Dense ids (0..N-1, or a rank's share of them): a table by id instead of a hash map; it
     // runs after every neighbour build of a resolved run.
     const std::int64_t base = *lo;
-    std::vector<std::size_t> row(static_cast<std::size_t>(id_span) + 1, kNone);
+    std::vector<std::size_t>& row = follow_row_;
+    row.assign(static_cast<std::size_t>(id_span) + 1, kNone);
     for (std::size_t r = 0; r < n; ++r) {
       std::size_t& slot = row[static_cast<std::size_t>(ids_[r] - base)];
       if (slot != kNone) throw not_unique();
@@ -133,15 +141,17 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
       from[r] = it->second;
     }
   }
-  permute(beta_, from);
-  permute3(drag_sum_, from);
-  permute3(buoyancy_, from);
-  permute(omega_fluid_, from);
-  permute3(fluid_velocity_, from);
-  permute(share_position_, from);
-  permute(share_radius_, from);
-  permute(share_slack_, from);
-  permute_rows(shares_, from);
+  std::vector<double>& sd = permute_scratch_;
+  std::vector<Vec3>& sv = permute_scratch3_;
+  permute(beta_, from, sd);
+  permute3(drag_sum_, from, sd);
+  permute3(buoyancy_, from, sd);
+  permute(omega_fluid_, from, sv);
+  permute3(fluid_velocity_, from, sd);
+  permute(share_position_, from, sv);
+  permute(share_radius_, from, sd);
+  permute(share_slack_, from, sv);
+  permute_rows(shares_, from, shares_scratch_);  // to_fluid overwrites the scratch
   ids_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
 }
 
@@ -189,7 +199,11 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     double* vsol = solid_volume_.data();
     Vec3* mom = u_p_.data();
     Vec3* dcell = drag_sum_cell_.data();
-    const std::array<double, kTabulatedRadii> radii = radii_;  // as the last call left it
+    // The table's radii as the last call left them, NaN where unused.
+    std::array<double, kTabulatedRadii> radii;
+    radii.fill(std::numeric_limits<double>::quiet_NaN());
+    std::copy(radii_.begin(), radii_.begin() + n_radii_, radii.begin());
+    static_assert(kTabulatedRadii == 4, "the slot selects below name four entries");
     const int n_radii = n_radii_;
     // One parallel region, three passes (a fork per pass costs a wake-up of the team under
     // OMP_WAIT_POLICY=passive, ./run's default).
@@ -204,45 +218,57 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
         ch.new_radius = false;
         Vec3 total{};
         for (std::size_t r = ch.begin; r < ch.end; ++r) {
+          Vec3 f{};  // without an interval, adds of +0 leave the drag sums 0
           if (have_interval) {
-            const Vec3 f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
+            f = Vec3{acc[0][r], acc[1][r], acc[2][r]} * inv;
             acc[0][r] = acc[1][r] = acc[2][r] = 0.0;  // the sums of the interval that starts now
             total += f;
-            for (const CellShare& c : shares_.of(r)) {
-              double* s = ch.at(c.cell, kW);
-              s[0] += c.fraction * f.x;
-              s[1] += c.fraction * f.y;
-              s[2] += c.fraction * f.z;
-            }
           }
           const Vec3 x = p.position(r);
           const double a = p.radius[r];
-          // The row's slot in the beta table (selects, no branch: the radii alternate at random).
+          // The row's slot in the beta table (selects, no branch: the radii alternate at random;
+          // unused entries are NaN, equal to nothing).
           std::uint8_t slot = n_radii < kTabulatedRadii ? kNewSlot : kNoSlot;
-          for (int m = n_radii - 1; m >= 0; --m) slot = a == radii[static_cast<std::size_t>(m)] ? static_cast<std::uint8_t>(m) : slot;
+          slot = a == radii[3] ? std::uint8_t{3} : slot;
+          slot = a == radii[2] ? std::uint8_t{2} : slot;
+          slot = a == radii[1] ? std::uint8_t{1} : slot;
+          slot = a == radii[0] ? std::uint8_t{0} : slot;
           row_slot_[r] = slot;
           ch.new_radius |= slot == kNewSlot;
           const Vec3 d = x - share_position_[r], slack = share_slack_[r];
-          const std::size_t before = ch.share.size();
-          if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
-              std::abs(d.z) < slack.z) {
-            const auto row = shares_.of(r);
-            ch.share.insert(ch.share.end(), row.begin(), row.end());
-          } else {
-            divided_shares(g, x, a, ch.share, share_slack_[r]);
-            share_position_[r] = x;
-            share_radius_[r] = a;
-          }
           const double vp = sphere_volume(a);
           const Vec3 u = p.velocity(r);
-          for (std::size_t m = before; m < ch.share.size(); ++m) {
-            const CellShare c = ch.share[m];
+          auto add_drag = [&](const CellShare& c) {
+            double* s = ch.at(c.cell, kW);
+            s[0] += c.fraction * f.x;
+            s[1] += c.fraction * f.y;
+            s[2] += c.fraction * f.z;
+          };
+          auto add_solid = [&](const CellShare& c) {
             const double w = c.fraction * vp;
             double* s = ch.at(c.cell, kW);
             s[3] += w;  // as solid_volume_per_cell
             s[4] += w * u.x;  // Eq. (21)'s numerator
             s[5] += w * u.y;
             s[6] += w * u.z;
+          };
+          if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
+              std::abs(d.z) < slack.z) {
+            // The row kept: one loop for the interval's drag and the new sums (each sum still
+            // receives its terms in row order).
+            for (const CellShare& c : shares_.of(r)) {
+              add_drag(c);
+              add_solid(c);
+              ch.share.push_back(c);
+            }
+          } else {
+            if (have_interval)
+              for (const CellShare& c : shares_.of(r)) add_drag(c);
+            const std::size_t before = ch.share.size();
+            divided_shares(g, x, a, ch.share, share_slack_[r]);
+            share_position_[r] = x;
+            share_radius_[r] = a;
+            for (std::size_t m = before; m < ch.share.size(); ++m) add_solid(ch.share[m]);
           }
           ch.row_end[r - ch.begin] = ch.share.size();
         }

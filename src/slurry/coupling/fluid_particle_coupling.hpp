@@ -176,6 +176,10 @@ class FluidParticleCoupling : public ParticleRider {
   std::array<double, kTabulatedRadii> radii_{};
   int n_radii_ = 0;
   std::vector<std::uint8_t> row_slot_;
+  // follow_ids' work arrays, kept between calls (it runs after every neighbour build).
+  std::vector<std::size_t> follow_from_, follow_row_;
+  std::vector<double> permute_scratch_;
+  std::vector<Vec3> permute_scratch3_;
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 
