@@ -12,6 +12,7 @@
 #include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/fluid/fluid_vtk.hpp"
 #include "slurry/fluid/reference_solutions.hpp"
+#include "slurry/fluid/viscous_stress.hpp"
 
 namespace slurry {
 namespace {
@@ -395,6 +396,45 @@ TEST(FluidReference, BrinkmanLengthOfDiFeliceIsEq60WithFactor096) {
     const double drag = di_felice_low_re_drag_per_volume(phi, kRadius, kEta);
     const double ratio = brinkman_length(phi, kEta, 2.5, 7.6, drag) / brinkman_length_eq60(phi, kRadius, kEta, 2.5, 7.6);
     EXPECT_NEAR(ratio, 1.0 / std::sqrt(4.8 * 4.8 / 24.0), 1e-12);
+  }
+}
+
+// The momentum operator from the face viscosities computed once per step
+// (momentum_face_viscosities) gives the bits of the form that averages mu_eff at every
+// application, on every unknown face of each component, on an odd grid and the Table I grid.
+TEST(FluidOperators, FaceViscositiesGiveTheSameBits) {
+  for (const std::array<int, 3> cells : {std::array<int, 3>{3, 5, 4}, std::array<int, 3>{7, 7, 33},
+                                         std::array<int, 3>{1, 2, 2}}) {
+    const FluidGrid g({0.23e-3, 0.3e-3, 1e-3}, cells);
+    std::mt19937 rng(53);
+    std::uniform_real_distribution<double> u(0.5, 2.0), v(-1.0, 1.0);
+    std::vector<double> mu = g.make_field(0.0);
+    g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { mu[P] = 1e-3 * u(rng); });
+    fill_cell_halo(g, mu);
+    for (int d = 0; d < 3; ++d) {
+      std::vector<double> a = g.make_field(0.0), p = g.make_field(0.0);
+      g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) {
+        a[P] = 1e6 * u(rng);
+        p[P] = v(rng);
+      });
+      fill_velocity_halo(g, d, p, 0.3, -0.7);
+      FaceVector kf;
+      momentum_face_viscosities(g, d, mu, kf);
+      std::vector<double> l0 = g.make_field(0.0), l1 = g.make_field(0.0), q0 = g.make_field(0.0), q1 = g.make_field(0.0);
+      implicit_viscous_term(g, d, mu, p, l0);
+      implicit_viscous_term(g, d, mu, kf, p, l1);
+      std::vector<double> p0 = p, p1 = p;
+      apply_momentum_operator(g, d, mu, a, p0, q0);
+      apply_momentum_operator(g, d, mu, kf, a, p1, q1);
+      int checked = 0;
+      g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int i, int j, int k, std::size_t P) {
+        EXPECT_EQ(l0[P], l1[P]) << "L, component " << d << " at " << i << "," << j << "," << k;
+        EXPECT_EQ(q0[P], q1[P]) << "a p - L, component " << d << " at " << i << "," << j << "," << k;
+        ++checked;
+      });
+      EXPECT_GT(checked, 0);
+      EXPECT_NE(l0[g.index(0, 0, 1)], 0.0);  // a non-trivial operator
+    }
   }
 }
 

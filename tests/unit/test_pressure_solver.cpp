@@ -1,15 +1,19 @@
 // Unit tests of the pressure projection's solvers (src/slurry/fluid/pressure_solver.hpp,
-// line_pressure_solver.hpp): the z-line-preconditioned CG against the Jacobi one. Milliseconds.
+// line_pressure_solver.hpp, spectral_pressure_solver.hpp): the z-line- and the x-y-spectral-
+// preconditioned CG against the Jacobi one. Milliseconds.
 #include <gtest/gtest.h>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "slurry/fluid/line_pressure_solver.hpp"
 #include "slurry/fluid/pressure_solver.hpp"
+#include "slurry/fluid/spectral_pressure_solver.hpp"
 
 namespace slurry {
 namespace {
@@ -62,8 +66,24 @@ Solved solve_with(PressureSolver& s, const FluidGrid& g, const Coefficients& c, 
 }
 
 struct Iterations {
-  int jacobi = 0, lines = 0, lines_planes = 0;
+  int jacobi = 0, lines = 0, lines_planes = 0, spectral = 0;
 };
+
+// The difference of two solutions (each to its residual threshold) relative to max |x_a|, and
+// checks of b against the threshold and the zero mean.
+double check_against(const FluidGrid& g, const Coefficients& c, const std::vector<double>& f, double threshold,
+                     const Solved& a, const Solved& b, const std::string& name) {
+  EXPECT_TRUE(b.stats.converged) << name;
+  EXPECT_LE(residual(g, c, b.x, f), threshold) << name;
+  const double scale = max_abs(g, a.x);
+  // The two solutions differ by the two solves' errors, at most ||A^-1|| times the threshold:
+  // below 1e-9 of max |x| on these grids (measured: below 1e-12).
+  const double diff = g.max(0, g.nz(), [&](int, int, int, std::size_t P) { return std::abs(a.x[P] - b.x[P]); });
+  EXPECT_LE(diff, 1e-9 * scale) << name;
+  EXPECT_NEAR(g.sum(0, g.nz(), [&](int, int, int, std::size_t P) { return b.x[P]; }), 0.0,
+              1e-12 * scale * static_cast<double>(g.owned_cells()));
+  return diff / scale;
+}
 
 // The solvers on random positive coefficients with walls: the same zero-mean solution, each to
 // its residual threshold.
@@ -75,43 +95,39 @@ Iterations compare_solvers(std::array<int, 3> cells, Vec3 size, unsigned seed, d
   const double threshold = 1e-12 * max_abs(g, f);  // fluid.pressure_tolerance's default, as in FluidSolver
   JacobiPcgPressureSolver jacobi;
   LinePcgPressureSolver lines(false), lines_planes;
+  SpectralPcgPressureSolver spectral;
   const Solved a = solve_with(jacobi, g, c, f, threshold);
   Iterations it;
   it.jacobi = a.stats.iterations;
   EXPECT_TRUE(a.stats.converged);
   EXPECT_LE(residual(g, c, a.x, f), threshold);
-  const double scale = max_abs(g, a.x);
-  for (LinePcgPressureSolver* s : {&lines, &lines_planes}) {
+  for (PressureSolver* s : std::initializer_list<PressureSolver*>{&lines, &lines_planes, &spectral}) {
     const Solved b = solve_with(*s, g, c, f, threshold);
-    EXPECT_TRUE(b.stats.converged) << s->name();
-    EXPECT_LE(residual(g, c, b.x, f), threshold) << s->name();
-    // The two solutions differ by the two solves' errors, at most ||A^-1|| times the threshold:
-    // below 1e-9 of max |x| on these grids (measured: below 1e-12).
-    const double diff = g.max(0, g.nz(), [&](int, int, int, std::size_t P) { return std::abs(a.x[P] - b.x[P]); });
-    EXPECT_LE(diff, 1e-9 * scale) << s->name();
-    EXPECT_NEAR(g.sum(0, g.nz(), [&](int, int, int, std::size_t P) { return b.x[P]; }), 0.0,
-                1e-12 * scale * static_cast<double>(g.owned_cells()));
-    (s == &lines ? it.lines : it.lines_planes) = b.stats.iterations;
+    const double diff = check_against(g, c, f, threshold, a, b, s->name());
+    (s == &lines ? it.lines : (s == &lines_planes ? it.lines_planes : it.spectral)) = b.stats.iterations;
     std::printf("[ info ] %d x %d x %d, c in [%g, 1): jacobi-pcg %d iterations, %s %d, max |x_J - x| / max |x| = %.2e\n",
-                cells[0], cells[1], cells[2], c_lo, a.stats.iterations, s->name().c_str(), b.stats.iterations,
-                diff / scale);
+                cells[0], cells[1], cells[2], c_lo, a.stats.iterations, s->name().c_str(), b.stats.iterations, diff);
   }
+  EXPECT_TRUE(spectral.spectral_active());
   return it;
 }
 
 TEST(PressureLinePcg, SolvesTheJacobiProblemsOnTheTableIGrid) {
-  // Measured: c in [0.2, 1): Jacobi 104 iterations, lines 85, lines + planes 46; c in [0.99, 1)
-  // (nearly uniform, as in the bench): 98, 80, 43.
+  // Measured: c in [0.2, 1): Jacobi 104 iterations, lines 85, lines + planes 46, spectral 22;
+  // c in [0.99, 1) (nearly uniform): 98, 80, 43, 5.
   const Iterations it = compare_solvers({7, 7, 33}, {0.23e-3, 0.23e-3, 1e-3}, 7u);
   EXPECT_LT(it.lines, it.jacobi);
   EXPECT_LT(it.lines_planes, it.jacobi / 2);
+  EXPECT_LT(it.spectral, it.lines_planes);
   const Iterations uniform = compare_solvers({7, 7, 33}, {0.23e-3, 0.23e-3, 1e-3}, 8u, 0.99);
   EXPECT_LT(uniform.lines_planes, uniform.jacobi / 2);
+  EXPECT_LE(uniform.spectral, 8);
 }
 
 TEST(PressureLinePcg, SolvesTheJacobiProblemsOnASmallOddGrid) {
   const Iterations it = compare_solvers({3, 5, 7}, {1.0, 2.0, 1.5}, 11u);
   EXPECT_LE(it.lines_planes, it.jacobi);
+  EXPECT_LE(it.spectral, it.jacobi);
 }
 
 TEST(PressureLinePcg, DegenerateGridsOneCellAcrossAndTwoLayers) {
@@ -126,6 +142,7 @@ TEST(PressureLinePcg, SolvesTheJacobiProblemsOnAThreadedGrid) {
   ASSERT_TRUE(FluidGrid({1.0, 1.0, 1.0}, {32, 32, 20}).parallel());
   const Iterations it = compare_solvers({32, 32, 20}, {1.0, 1.0, 0.6}, 13u);
   EXPECT_LE(it.lines_planes, it.jacobi);
+  EXPECT_LT(it.spectral, it.lines_planes);
 }
 
 // M^-1 (M r) = r to round-off: the Thomas factorisation is exact.
@@ -230,6 +247,145 @@ TEST(PressureLinePcg, NanIsNotConverged) {
   f[g.index(1, 1, 2)] = 0.0;
   c[2][g.index(2, 1, 3)] = std::nan("");
   EXPECT_FALSE(solve_with(line, g, c, f, 1e-12).stats.converged);
+}
+
+// --- The x-y-spectral preconditioner (spectral_pressure_solver.hpp) ---
+
+// Coefficients constant on each x-y plane (per layer for c_x and c_y, per z-face for c_z, all
+// different), 0 on the wall faces: the plane-averaged operator is the operator itself.
+Coefficients plane_constant_coefficients(const FluidGrid& g, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.05, 1.0);
+  Coefficients c;
+  for (int d = 0; d < 3; ++d) {
+    c[d] = g.make_field(0.0);
+    for (int k = 0; k <= g.nz(); ++k) {
+      const double v = d == 2 && (k == 0 || k == g.nz()) ? 0.0 : u(rng);
+      if (d < 2 && k == g.nz()) break;
+      for (int j = 0; j < g.ny(); ++j)
+        for (int i = 0; i < g.nx(); ++i) c[d][g.index(i, j, k)] = v;
+    }
+    g.fill_xy_halo(c[d]);
+  }
+  return c;
+}
+
+// M^-1 (A x) = x for zero-mean x where A is the plane-averaged operator: the eigen-transform,
+// the mode-wise Thomas solves and the plane correction of the constants' mode are exact, on odd,
+// even, one- and two-cell-wide planes and two layers.
+TEST(PressureSpectralPcg, PreconditionerInvertsThePlaneAveragedOperator) {
+  for (const std::array<int, 3> cells : {std::array<int, 3>{7, 7, 33}, std::array<int, 3>{4, 6, 5},
+                                         std::array<int, 3>{1, 3, 4}, std::array<int, 3>{2, 2, 2},
+                                         std::array<int, 3>{1, 1, 2}, std::array<int, 3>{8, 3, 9}}) {
+    const FluidGrid g({0.23e-3, 0.3e-3, 1e-3}, cells);
+    std::mt19937 rng(41);
+    const Coefficients c = plane_constant_coefficients(g, rng);
+    SpectralPcgPressureSolver spectral;
+    spectral.set_coefficients(g, c);
+    ASSERT_TRUE(spectral.spectral_active()) << cells[0] << " x " << cells[1] << " x " << cells[2];
+    std::vector<double> x = random_rhs(g, rng), Ax = g.make_field(0.0), back = g.make_field(0.0);
+    apply_negative_poisson(g, c, x, Ax);
+    const double rz = spectral.apply_preconditioner(Ax, back);
+    const double err = g.max(0, g.nz(), [&](int, int, int, std::size_t P) { return std::abs(back[P] - x[P]); });
+    EXPECT_LE(err, 1e-12 * max_abs(g, x)) << cells[0] << " x " << cells[1] << " x " << cells[2];
+    EXPECT_GT(rz, 0.0);  // (A x) . M^-1 (A x) = x . A x > 0
+  }
+}
+
+// With plane-constant coefficients M^-1 = A^+: one iteration (two at most, to round-off), where
+// the line solver needs tens. On the plane-averaged Table I grid with c varying in x and y too,
+// fewer iterations than the line solver (the test above compares them on random coefficients).
+TEST(PressureSpectralPcg, PlaneConstantCoefficientsConvergeInOneIteration) {
+  for (const std::array<int, 3> cells : {std::array<int, 3>{7, 7, 33}, std::array<int, 3>{5, 4, 12}}) {
+    const FluidGrid g({0.23e-3, 0.23e-3, 1e-3}, cells);
+    std::mt19937 rng(43);
+    const Coefficients c = plane_constant_coefficients(g, rng);
+    const std::vector<double> f = random_rhs(g, rng);
+    const double threshold = 1e-12 * max_abs(g, f);
+    JacobiPcgPressureSolver jacobi;
+    LinePcgPressureSolver lines;
+    SpectralPcgPressureSolver spectral;
+    const Solved a = solve_with(jacobi, g, c, f, threshold);
+    const Solved l = solve_with(lines, g, c, f, threshold);
+    const Solved s = solve_with(spectral, g, c, f, threshold);
+    check_against(g, c, f, threshold, a, s, spectral.name());
+    EXPECT_LE(s.stats.iterations, 2);
+    EXPECT_GT(l.stats.iterations, 10);
+    std::printf("[ info ] %d x %d x %d plane-constant c: lines + planes %d iterations, spectral %d\n", cells[0],
+                cells[1], cells[2], l.stats.iterations, s.stats.iterations);
+  }
+}
+
+// Where the plane-averaged problem cannot be used the line solver takes over: a closed interior
+// plane (the problem splits), a grid with no x coupling at all (modes along x singular), NaN.
+TEST(PressureSpectralPcg, FallsBackToTheLineSolver) {
+  const FluidGrid g({1.0, 1.0, 1.0}, {3, 4, 6});
+  std::mt19937 rng(47);
+  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
+  for (int j = -1; j <= g.ny(); ++j)
+    for (int i = -1; i <= g.nx(); ++i) c[2][g.index(i, j, 3)] = 0.0;
+  std::vector<double> f = random_rhs(g, rng);
+  double lower = 0.0, upper = 0.0;
+  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { (k < 3 ? lower : upper) += f[P]; });
+  const double half = static_cast<double>(g.owned_cells()) / 2;
+  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { f[P] -= (k < 3 ? lower : upper) / half; });
+  SpectralPcgPressureSolver spectral;
+  const double threshold = 1e-12 * max_abs(g, f);
+  Solved s = solve_with(spectral, g, c, f, threshold);
+  EXPECT_FALSE(spectral.spectral_active());
+  EXPECT_EQ(spectral.name(), "zline-plane-pcg");
+  EXPECT_TRUE(s.stats.converged);
+  EXPECT_LE(residual(g, c, s.x, f), threshold);
+  // No x coupling: c_x = 0 everywhere (the y-z slabs i = const are then separate problems, each
+  // with a zero-mean right-hand side).
+  Coefficients open = random_coefficients(g, rng, 0.2, 1.0);
+  std::fill(open[0].begin(), open[0].end(), 0.0);
+  f = random_rhs(g, rng);
+  std::vector<double> slab(static_cast<std::size_t>(g.nx()), 0.0);
+  g.for_each(0, g.nz(), [&](int i, int, int, std::size_t P) { slab[static_cast<std::size_t>(i)] += f[P]; });
+  const double per_slab = static_cast<double>(g.ny() * g.nz());
+  g.for_each(0, g.nz(), [&](int i, int, int, std::size_t P) { f[P] -= slab[static_cast<std::size_t>(i)] / per_slab; });
+  s = solve_with(spectral, g, open, f, 1e-12 * max_abs(g, f));
+  EXPECT_FALSE(spectral.spectral_active());
+  EXPECT_TRUE(s.stats.converged);
+  EXPECT_LE(residual(g, open, s.x, f), 1e-12 * max_abs(g, f));
+  // NaN in the right-hand side (spectral) or a coefficient (the line solver): not converged.
+  open = random_coefficients(g, rng, 0.2, 1.0);
+  f[g.index(1, 1, 2)] = std::nan("");
+  EXPECT_FALSE(solve_with(spectral, g, open, f, 1e-12).stats.converged);
+  EXPECT_TRUE(spectral.spectral_active());
+  f[g.index(1, 1, 2)] = 0.0;
+  open[2][g.index(2, 1, 3)] = std::nan("");
+  EXPECT_FALSE(solve_with(spectral, g, open, f, 1e-12).stats.converged);
+  EXPECT_FALSE(spectral.spectral_active());
+}
+
+// A column closed in x and y and a closed cell (the line test above): the plane averages stay
+// positive, the spectral preconditioner is used and the consistent singular problem converges.
+TEST(PressureSpectralPcg, ColumnCutOffInXAndYConverges) {
+  const FluidGrid g({1.0, 1.0, 1.0}, {4, 4, 8});
+  std::mt19937 rng(23);
+  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
+  for (int k = 0; k < g.nz(); ++k) {
+    c[0][g.index(1, 2, k)] = c[0][g.index(2, 2, k)] = 0.0;
+    c[1][g.index(1, 2, k)] = c[1][g.index(1, 3, k)] = 0.0;
+  }
+  c[0][g.index(3, 3, 4)] = c[0][g.index(0, 3, 4)] = c[1][g.index(3, 3, 4)] = c[1][g.index(3, 0, 4)] = 0.0;
+  c[2][g.index(3, 3, 4)] = c[2][g.index(3, 3, 5)] = 0.0;
+  for (int d = 0; d < 3; ++d) g.fill_xy_halo(c[d]);
+  std::vector<double> f = random_rhs(g, rng);
+  const auto part = [&](int i, int j, int k) { return i == 1 && j == 2 ? 1 : (i == 3 && j == 3 && k == 4 ? 2 : 0); };
+  double sum[3] = {0, 0, 0}, count[3] = {0, 0, 0};
+  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) {
+    sum[part(i, j, k)] += f[P];
+    count[part(i, j, k)] += 1;
+  });
+  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) { f[P] -= sum[part(i, j, k)] / count[part(i, j, k)]; });
+  const double threshold = 1e-12 * max_abs(g, f);
+  SpectralPcgPressureSolver spectral;
+  const Solved s = solve_with(spectral, g, c, f, threshold);
+  EXPECT_TRUE(spectral.spectral_active());
+  EXPECT_TRUE(s.stats.converged);
+  EXPECT_LE(residual(g, c, s.x, f), threshold);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "slurry/fluid/boundary_conditions.hpp"
 #include "slurry/fluid/convection.hpp"
 #include "slurry/fluid/line_pressure_solver.hpp"
+#include "slurry/fluid/spectral_pressure_solver.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
 
@@ -100,7 +101,7 @@ FluidGrid rank_part(const FluidGrid& whole, const Comm& comm, const FluidParams&
 FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver, const Comm& comm)
     : params_((validate(params), params)), whole_grid_(params.box_size, params.cells),
       grid_(rank_part(whole_grid_, comm, params, parts_)),
-      pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<LinePcgPressureSolver>()) {
+      pressure_solver_(pressure_solver ? std::move(pressure_solver) : std::make_unique<SpectralPcgPressureSolver>()) {
   const std::size_t n = grid_.storage_size();
   make_uniform(f_, n);
   eta_extra_.assign(n, 0.0);
@@ -108,6 +109,9 @@ FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolv
   for (FaceVector* v : {&eps_face_, &eps_face_old_, &drag_face_, &solid_face_, &force_face_, &a_, &mixture_,
                         &mass_flux_, &predicted_, &rhs_, &explicit_, &scratch_, &inv_diag_, &coeff_})
     make_vector(*v, n);
+  for (int d = 0; d < 3; ++d)
+    for (int e = 0; e < 3; ++e)
+      if (e != d) face_mu_[d][e].assign(n, 0.0);
   divergence_.assign(n, 0.0);
   dp_.assign(n, 0.0);
   work_.resize(n);
@@ -470,7 +474,8 @@ void FluidSolver::step(double dt) {
     const std::size_t sd = g.stride(d);
     const double hd = g.h(d);
     stress_divergence(g, d, eta, eta_extra_, f_.velocity, mixture_, explicit_[d]);
-    implicit_viscous_term(g, d, mu_eff_, f_.velocity[d], scratch_[d]);
+    momentum_face_viscosities(g, d, mu_eff_, face_mu_[d]);
+    implicit_viscous_term(g, d, mu_eff_, face_mu_[d], f_.velocity[d], scratch_[d]);
     std::vector<double>& rhs = rhs_[d];
     if (params_.convection) convective_term(g, d, rho, mass_flux_, f_.velocity, rhs);
     const bool conv = params_.convection;
@@ -503,7 +508,7 @@ void FluidSolver::step(double dt) {
       return std::max(std::abs(rhs[P]), std::abs(a[P] * u[P]));
     });
     auto apply = [&](std::vector<double>& x, std::vector<double>& q) {
-      apply_momentum_operator(g, d, mu_eff_, a_[d], x, q);
+      apply_momentum_operator(g, d, mu_eff_, face_mu_[d], a_[d], x, q);
     };
     stats_.momentum[d] = preconditioned_cg(g, kb, ke, apply, inv_diag_[d], rhs, predicted_[d],
                                            params_.momentum_tolerance * scale, params_.max_iterations, work_);

@@ -55,7 +55,8 @@ struct FluidZProfile {
 
 class FluidSolver {
  public:
-  // Validates the parameters (InputError). The pressure solver defaults to Jacobi-PCG.
+  // Validates the parameters (InputError). The pressure solver defaults to SpectralPcgPressureSolver
+  // (spectral_pressure_solver.hpp).
   // On a communicator of several ranks (collective over them) the grid is cut into bricks.
   explicit FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolver> pressure_solver = nullptr,
                        const Comm& comm = Comm::self());
@@ -139,6 +140,7 @@ class FluidSolver {
   std::vector<double> eta_extra_, mu_eff_;            // cells: eta_BG - eta_e, eta_BG - phi eta_e
   FaceVector eps_face_, eps_face_old_, drag_face_, solid_face_, force_face_;
   FaceVector a_, mixture_, mass_flux_, predicted_, rhs_, explicit_, scratch_, inv_diag_, coeff_;
+  std::array<FaceVector, 3> face_mu_;  // per velocity component: momentum_face_viscosities (viscous_stress.hpp)
   std::vector<double> divergence_, dp_;
   KrylovWork work_;
   std::vector<double> assemble_buf_;  // assemble()'s whole-grid reduction buffer

@@ -86,6 +86,74 @@ void apply_momentum_operator(const FluidGrid& g, int d, const std::vector<double
              [&](int, int, int, std::size_t P) { q[P] = a[P] * p[P] - q[P]; });
 }
 
+void momentum_face_viscosities(const FluidGrid& g, int d, const std::vector<double>& mu, FaceVector& kf) {
+  const std::size_t n = g.storage_size(), sd = g.stride(d);
+  for (int e = 0; e < 3; ++e) {
+    if (e == d) {
+      kf[e].clear();
+      continue;
+    }
+    const std::size_t se = g.stride(e);
+    kf[e].resize(n);
+    double* __restrict out = kf[e].data();
+    const double* __restrict m = mu.data();
+    // edge_average(mu, P, sd, se) wherever its four cells are in the storage.
+    for (std::size_t P = sd; P + se < n; ++P) out[P] = 0.25 * (m[P] + m[P - sd] + m[P + se] + m[P - sd + se]);
+  }
+}
+
+namespace {
+
+// n consecutive entries of L_d(p) (a == nullptr) or a p - L_d(p): implicit_viscous_term's sum,
+// term by term, with the face viscosities read from k[e] (k[d] = mu_eff).
+template <bool WithA>
+void momentum_run(double* __restrict q, const double* __restrict p, const double* __restrict a,
+                  const double* __restrict kx, const double* __restrict ky, const double* __restrict kz,
+                  std::size_t sy, std::size_t sz, const double ih2[3], std::size_t n) {
+  const double ihx = ih2[0], ihy = ih2[1], ihz = ih2[2];
+  for (std::size_t i = 0; i < n; ++i) {
+    const double pc = p[i];
+    double L = 0.0;
+    L += ihx * (kx[i] * (p[i + 1] - pc) - kx[i - 1] * (pc - p[i - 1]));
+    L += ihy * (ky[i] * (p[i + sy] - pc) - ky[i - sy] * (pc - p[i - sy]));
+    L += ihz * (kz[i] * (p[i + sz] - pc) - kz[i - sz] * (pc - p[i - sz]));
+    if constexpr (WithA)
+      q[i] = a[i] * pc - L;
+    else
+      q[i] = L;
+  }
+}
+
+template <bool WithA>
+void momentum_layers(const FluidGrid& g, int d, const std::vector<double>& mu, const FaceVector& kf,
+                     const double* a, const std::vector<double>& p, std::vector<double>& q) {
+  const Strides st(g);
+  const double* k[3];
+  for (int e = 0; e < 3; ++e) k[e] = e == d ? mu.data() : kf[e].data();
+  const std::size_t sy = st.s[1], sz = st.s[2];
+  const std::size_t first = g.index(0, 0, 0), span = g.index(g.nx() - 1, g.ny() - 1, 0) - first + 1;
+  const int kb = velocity_k_begin(g, d), ke = velocity_k_end(g, d);
+#pragma omp parallel for schedule(static) if (g.parallel())
+  for (int layer = kb; layer < ke; ++layer) {
+    const std::size_t P = first + sz * static_cast<std::size_t>(layer);
+    momentum_run<WithA>(q.data() + P, p.data() + P, WithA ? a + P : nullptr, k[0] + P, k[1] + P, k[2] + P, sy, sz,
+                        st.ih2, span);
+  }
+}
+
+}  // namespace
+
+void implicit_viscous_term(const FluidGrid& g, int d, const std::vector<double>& mu, const FaceVector& kf,
+                           const std::vector<double>& u, std::vector<double>& out) {
+  momentum_layers<false>(g, d, mu, kf, nullptr, u, out);
+}
+
+void apply_momentum_operator(const FluidGrid& g, int d, const std::vector<double>& mu, const FaceVector& kf,
+                             const std::vector<double>& a, std::vector<double>& p, std::vector<double>& q) {
+  fill_velocity_halo(g, d, p, 0.0, 0.0);
+  momentum_layers<true>(g, d, mu, kf, a.data(), p, q);
+}
+
 void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<double>& mu,
                                const std::vector<double>& a, std::vector<double>& inv_diag) {
   const Strides st(g);

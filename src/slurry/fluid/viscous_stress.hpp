@@ -50,6 +50,20 @@ void stress_divergence(const FluidGrid& g, int d, double eta_e, const std::vecto
 void apply_momentum_operator(const FluidGrid& g, int d, const std::vector<double>& mu_eff,
                              const std::vector<double>& a, std::vector<double>& p, std::vector<double>& q);
 
+// The same operators from the face viscosities of L_d, computed once per step (the edge averages
+// are then not recomputed at every application): kf[e][P], e != d, is mu_eff on the +e face of the
+// control volume of the d-face P (edge_average(mu_eff, P, s_d, s_e)); for e == d that face is the
+// cell P itself and mu_eff is read directly (kf[d] is left empty). The -e face of P is
+// kf[e][P - s_e]. Filled wherever the stencil stays inside the storage; mu_eff's halo filled.
+void momentum_face_viscosities(const FluidGrid& g, int d, const std::vector<double>& mu_eff, FaceVector& kf);
+// L_d(u_d), and a p - L_d(p), from kf: the same operations in the same order as the forms above,
+// so the same bits, along whole layers (the x-halo entries between a layer's rows ride along,
+// as in apply_negative_poisson: out and q get values of no meaning there).
+void implicit_viscous_term(const FluidGrid& g, int d, const std::vector<double>& mu_eff, const FaceVector& kf,
+                           const std::vector<double>& u_d, std::vector<double>& out);
+void apply_momentum_operator(const FluidGrid& g, int d, const std::vector<double>& mu_eff, const FaceVector& kf,
+                             const std::vector<double>& a, std::vector<double>& p, std::vector<double>& q);
+
 // Inverse diagonal of that operator, for the Jacobi preconditioner.
 void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<double>& mu_eff,
                                const std::vector<double>& a, std::vector<double>& inv_diag);

@@ -1,0 +1,286 @@
+#include "slurry/fluid/spectral_pressure_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace slurry {
+
+namespace {
+
+// Orthonormal eigenvectors of the periodic second difference on n points, q[i n + m], and their
+// eigenvalues: the constant (0), then cos and sin of each wave number 0 < w < n / 2
+// (2 - 2 cos(2 pi w / n)), then (-1)^i for an even n (4). n = 1: the constant only (an x-face
+// of a one-cell-wide grid couples the cell with itself: no x part).
+void periodic_basis(int n, std::vector<double>& q, std::vector<double>& lambda) {
+  const std::size_t N = static_cast<std::size_t>(n);
+  q.assign(N * N, 0.0);
+  lambda.assign(N, 0.0);
+  const double c0 = 1.0 / std::sqrt(static_cast<double>(n)), c1 = std::sqrt(2.0 / n);
+  const double step = 2.0 * std::numbers::pi / n;
+  for (std::size_t i = 0; i < N; ++i) q[i * N] = c0;
+  std::size_t col = 1;
+  for (int w = 1; 2 * w < n; ++w, col += 2) {
+    for (int i = 0; i < n; ++i) {
+      const double angle = step * ((w * i) % n);  // the argument reduced exactly
+      q[static_cast<std::size_t>(i) * N + col] = c1 * std::cos(angle);
+      q[static_cast<std::size_t>(i) * N + col + 1] = c1 * std::sin(angle);
+    }
+    lambda[col] = lambda[col + 1] = 2.0 - 2.0 * std::cos(step * w);
+  }
+  if (n % 2 == 0) {
+    for (int i = 0; i < n; ++i) q[static_cast<std::size_t>(i) * N + col] = (i % 2 ? -c0 : c0);
+    lambda[col] = 4.0;
+  }
+}
+
+// out_p = sum_i w[i P + p] in_i for p < P, i < I: columns of K contiguous values (in_i at
+// in + i in_stride, out_p at out + p out_stride). Four inputs per pass over an output column, so
+// that the loops over k are long (the layers) and the output is loaded and stored once per four.
+void combine_columns(const double* w, int I, int P, const double* in, std::size_t in_stride, double* out,
+                     std::size_t out_stride, std::size_t K) {
+  for (int p = 0; p < P; ++p) {
+    double* __restrict o = out + static_cast<std::size_t>(p) * out_stride;
+    const auto col = [&](int i) { return in + static_cast<std::size_t>(i) * in_stride; };
+    const auto wt = [&](int i) { return w[static_cast<std::size_t>(i * P + p)]; };
+    int i = 0;
+    if (I >= 4) {
+      const double w0 = wt(0), w1 = wt(1), w2 = wt(2), w3 = wt(3);
+      const double *__restrict c0 = col(0), *__restrict c1 = col(1), *__restrict c2 = col(2), *__restrict c3 = col(3);
+      for (std::size_t k = 0; k < K; ++k) o[k] = w0 * c0[k] + w1 * c1[k] + w2 * c2[k] + w3 * c3[k];
+      i = 4;
+    } else {
+      const double w0 = wt(0);
+      const double* __restrict c0 = col(0);
+      for (std::size_t k = 0; k < K; ++k) o[k] = w0 * c0[k];
+      i = 1;
+    }
+    for (; i + 4 <= I; i += 4) {
+      const double w0 = wt(i), w1 = wt(i + 1), w2 = wt(i + 2), w3 = wt(i + 3);
+      const double *__restrict c0 = col(i), *__restrict c1 = col(i + 1), *__restrict c2 = col(i + 2),
+                   *__restrict c3 = col(i + 3);
+      for (std::size_t k = 0; k < K; ++k) o[k] += w0 * c0[k] + w1 * c1[k] + w2 * c2[k] + w3 * c3[k];
+    }
+    for (; i + 2 <= I; i += 2) {
+      const double w0 = wt(i), w1 = wt(i + 1);
+      const double *__restrict c0 = col(i), *__restrict c1 = col(i + 1);
+      for (std::size_t k = 0; k < K; ++k) o[k] += w0 * c0[k] + w1 * c1[k];
+    }
+    for (; i < I; ++i) {
+      const double w0 = wt(i);
+      const double* __restrict c0 = col(i);
+      for (std::size_t k = 0; k < K; ++k) o[k] += w0 * c0[k];
+    }
+  }
+}
+
+// The transpose of the n x n matrix q.
+std::vector<double> transposed(const std::vector<double>& q, int n) {
+  std::vector<double> t(q.size());
+  for (int i = 0; i < n; ++i)
+    for (int m = 0; m < n; ++m) t[static_cast<std::size_t>(m * n + i)] = q[static_cast<std::size_t>(i * n + m)];
+  return t;
+}
+
+}  // namespace
+
+bool SpectralPcgPressureSolver::factorise(const FluidGrid& g, const std::array<std::vector<double>, 3>& c) {
+  const int nx = g.nx(), ny = g.ny(), nz = g.nz();
+  if (nx != g.n_whole(0) || ny != g.n_whole(1) || nx + ny > kMaxSpectralWidth) return false;
+  if (nx != nx_ || ny != ny_) {
+    nx_ = nx;
+    ny_ = ny;
+    nm_ = nx * ny;
+    periodic_basis(nx, qx_, lx_);
+    periodic_basis(ny, qy_, ly_);
+    qxt_ = transposed(qx_, nx);
+    qyt_ = transposed(qy_, ny);
+  }
+  const std::size_t nm = static_cast<std::size_t>(nm_);
+  const double ih2[3] = {1.0 / (g.h(0) * g.h(0)), 1.0 / (g.h(1) * g.h(1)), 1.0 / (g.h(2) * g.h(2))};
+  const double inv_n = 1.0 / nm_;
+  // Plane averages: x and y per layer, z per local face k = 0 .. nz (0 and nz: the faces to the
+  // halo, walls or the neighbouring slab).
+  const auto plane_mean = [&](const std::vector<double>& v, int k) {
+    double s = 0.0;
+    for (int j = 0; j < ny; ++j) {
+      const std::size_t row = g.index(0, j, k);
+      for (int i = 0; i < nx; ++i) s += v[row + static_cast<std::size_t>(i)];
+    }
+    return s * inv_n;
+  };
+  std::vector<double>& bz = plane_c_;  // the z-couplings cz_K / hz^2, K = 0 .. nz (scratch, reset below)
+  bz.assign(static_cast<std::size_t>(nz) + 1, 0.0);
+  for (int k = 0; k <= nz; ++k) bz[static_cast<std::size_t>(k)] = plane_mean(c[2], k) * ih2[2];
+  for (int k = 0; k <= nz; ++k)
+    if (!std::isfinite(bz[static_cast<std::size_t>(k)])) return false;
+  // Mode-major storage: the column of mode q over the layers is [q nz, q nz + nz).
+  const std::size_t NZ = static_cast<std::size_t>(nz);
+  mm_.assign(NZ * nm, 0.0);
+  ip_.assign(NZ * nm, 0.0);
+  hat_.assign(NZ * nm, 0.0);
+  col_.assign(NZ * nm, 0.0);
+  std::vector<double> t(nm, 0.0);
+  for (int k = 0; k < nz; ++k) {
+    const std::size_t K = static_cast<std::size_t>(k);
+    const double ex = plane_mean(c[0], k) * ih2[0], ey = plane_mean(c[1], k) * ih2[1];
+    if (!std::isfinite(ex) || !std::isfinite(ey)) return false;
+    const double b_below = k > 0 ? bz[K] : 0.0;
+    const double b_above = k + 1 < nz ? bz[K + 1] : 0.0;
+    if (k + 1 < nz && !(b_above > 0)) return false;  // a closed interior plane: the problem splits
+    const double halo = (k == 0 ? bz[0] : 0.0) + (k == nz - 1 ? bz[NZ] : 0.0);
+    for (int n = 0; n < ny; ++n)
+      for (int m = 0; m < nx; ++m) {
+        const std::size_t q = static_cast<std::size_t>(n * nx + m), at = q * NZ + K;
+        const double e = ex * lx_[static_cast<std::size_t>(m)] + ey * ly_[static_cast<std::size_t>(n)] + halo;
+        const double mult = k > 0 ? b_below * ip_[at - 1] : 0.0;
+        t[q] = e + mult * t[q];  // d_k - b_{k+1}: a sum of non-negative terms
+        const double piv = t[q] + b_above;
+        mm_[at] = mult;
+        ip_[at] = piv > 0 ? 1.0 / piv : 0.0;
+      }
+  }
+  // The column ends: t > 0 unless every e of the mode is 0. That is the constants' mode (0, 0) of
+  // a whole grid, left to the plane correction (its entries zeroed); any other (a grid without
+  // x or y coupling in every layer) would make the preconditioner singular: the line solver.
+  for (std::size_t q = 0; q < nm; ++q) {
+    if (t[q] > 0) continue;
+    if (q != 0) return false;
+    std::fill_n(mm_.begin(), NZ, 0.0);
+    std::fill_n(ip_.begin(), NZ, 0.0);
+  }
+  // The plane correction's couplings B_K (sums over the planes, whole-grid faces), as the line
+  // solver builds them.
+  const int nzw = g.nz_whole();
+  plane_b_.assign(static_cast<std::size_t>(nzw), 0.0);
+  plane_s_.assign(static_cast<std::size_t>(nzw), 0.0);
+  plane_c_.assign(static_cast<std::size_t>(nz), 0.0);
+  for (int k = 0; k < nz; ++k) {
+    double b = 0.0;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) b += c[2][g.index(i, j, k)] * ih2[2];
+    plane_b_[static_cast<std::size_t>(g.k_offset() + k)] = b;
+  }
+  if (g.comm()) g.comm()->sum(plane_b_);
+  for (int K = 1; K < nzw; ++K)
+    if (!(plane_b_[static_cast<std::size_t>(K)] > 0 && std::isfinite(plane_b_[static_cast<std::size_t>(K)])))
+      return false;
+  return true;
+}
+
+void SpectralPcgPressureSolver::set_coefficients(const FluidGrid& grid, const std::array<std::vector<double>, 3>& c) {
+  grid_ = &grid;
+  c_ = &c;
+  rhs_.assign(grid.storage_size(), 0.0);
+  // On a brick every rank takes the same branch: the conditions are on the whole planes (a slab
+  // holds them whole) and on the global plane sums; a brick cut in x or y fails the first test
+  // on every rank.
+  active_ = factorise(grid, c);
+  if (!active_) fallback_.set_coefficients(grid, c);
+}
+
+// c = R^T A_c^+ R r into plane_c_ (LinePcgPressureSolver::plane_correction, the same operations).
+void SpectralPcgPressureSolver::plane_correction(const std::vector<double>& r) {
+  const FluidGrid& g = *grid_;
+  const int nx = g.nx(), ny = g.ny(), nz = g.nz(), nzw = g.nz_whole(), k0 = g.k_offset();
+  std::vector<double>& s = plane_s_;
+  std::fill(s.begin(), s.end(), 0.0);
+  for (int k = 0; k < nz; ++k) {
+    double sum = 0.0;
+    for (int j = 0; j < ny; ++j) {
+      const std::size_t row = g.index(0, j, k);
+      for (int i = 0; i < nx; ++i) sum += r[row + static_cast<std::size_t>(i)];
+    }
+    s[static_cast<std::size_t>(k0 + k)] = sum;
+  }
+  if (g.comm()) g.comm()->sum(s);
+  double mean = 0.0;
+  for (double v : s) mean += v;
+  mean /= nzw;
+  double flux = 0.0, y = 0.0, y_sum = 0.0;
+  for (int K = 0; K < nzw; ++K) {
+    const double sK = s[static_cast<std::size_t>(K)] - mean;
+    s[static_cast<std::size_t>(K)] = y;
+    y_sum += y;
+    flux += sK;
+    if (K + 1 < nzw) y -= flux / plane_b_[static_cast<std::size_t>(K + 1)];
+  }
+  const double y_mean = y_sum / nzw;
+  for (int k = 0; k < nz; ++k) plane_c_[static_cast<std::size_t>(k)] = s[static_cast<std::size_t>(k0 + k)] - y_mean;
+}
+
+double SpectralPcgPressureSolver::apply_preconditioner(const std::vector<double>& r, std::vector<double>& z) {
+  const FluidGrid& g = *grid_;
+  const int nx = nx_, ny = ny_, nz = g.nz();
+  const std::size_t NZ = static_cast<std::size_t>(nz), sy = g.stride(1), nm = static_cast<std::size_t>(nm_);
+  const std::size_t cols_x = static_cast<std::size_t>(nx) * NZ;  // one y-row of columns
+  plane_correction(r);
+  // The residual as columns over the layers: a[(j nx + i) nz + k] = r(i, j, k).
+  double* __restrict a = col_.data();
+  double* __restrict h = hat_.data();
+  for (int k = 0; k < nz; ++k) {
+    const double* rk = r.data() + g.index(0, 0, k);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        a[static_cast<std::size_t>(j * nx + i) * NZ + static_cast<std::size_t>(k)] =
+            rk[static_cast<std::size_t>(j) * sy + static_cast<std::size_t>(i)];
+  }
+  // Q^T r: along x within each y-row (a -> h), then along y for each x-mode (h -> a): the
+  // coefficient of mode (m, n) in a[(n nx + m) nz + k].
+  for (int j = 0; j < ny; ++j)
+    combine_columns(qx_.data(), nx, nx, a + static_cast<std::size_t>(j) * cols_x, NZ,
+                    h + static_cast<std::size_t>(j) * cols_x, NZ, NZ);
+  for (int m = 0; m < nx; ++m)
+    combine_columns(qy_.data(), ny, ny, h + static_cast<std::size_t>(m) * NZ, cols_x, a + static_cast<std::size_t>(m) * NZ,
+                    cols_x, NZ);
+  // T^-1 per mode: L y = hat downwards, then D L^T z = y upwards (the modes side by side).
+  const double* __restrict mm = mm_.data();
+  const double* __restrict ip = ip_.data();
+  for (int k = 1; k < nz; ++k)
+    for (std::size_t q = 0; q < nm; ++q) {
+      const std::size_t at = q * NZ + static_cast<std::size_t>(k);
+      a[at] += mm[at] * a[at - 1];
+    }
+  for (std::size_t q = 0; q < nm; ++q) a[q * NZ + NZ - 1] *= ip[q * NZ + NZ - 1];
+  for (int k = nz - 2; k >= 0; --k)
+    for (std::size_t q = 0; q < nm; ++q) {
+      const std::size_t at = q * NZ + static_cast<std::size_t>(k);
+      a[at] = a[at] * ip[at] + mm[at + 1] * a[at + 1];
+    }
+  // Q z-hat: along y (a -> h), then along x (h -> a).
+  for (int m = 0; m < nx; ++m)
+    combine_columns(qyt_.data(), ny, ny, a + static_cast<std::size_t>(m) * NZ, cols_x, h + static_cast<std::size_t>(m) * NZ,
+                    cols_x, NZ);
+  for (int j = 0; j < ny; ++j)
+    combine_columns(qxt_.data(), nx, nx, h + static_cast<std::size_t>(j) * cols_x, NZ,
+                    a + static_cast<std::size_t>(j) * cols_x, NZ, NZ);
+  // z = the columns + the plane correction, and r . z.
+  double rz = 0.0;
+  for (int k = 0; k < nz; ++k) {
+    const double ck = plane_c_[static_cast<std::size_t>(k)];
+    const std::size_t base = g.index(0, 0, k);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const std::size_t P = base + static_cast<std::size_t>(j) * sy + static_cast<std::size_t>(i);
+        z[P] = a[static_cast<std::size_t>(j * nx + i) * NZ + static_cast<std::size_t>(k)] + ck;
+        rz += r[P] * z[P];
+      }
+  }
+  return g.global_sum(rz);
+}
+
+KrylovStats SpectralPcgPressureSolver::solve(const std::vector<double>& f, std::vector<double>& x, double threshold,
+                                             int max_iterations) {
+  if (!active_) return fallback_.solve(f, x, threshold, max_iterations);
+  const FluidGrid& g = *grid_;
+  // CG works on the SPD (on the zero-mean subspace) operator -div(c grad): rhs = -f.
+  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { rhs_[P] = -f[P]; });
+  auto apply = [&](std::vector<double>& p, std::vector<double>& q) { apply_negative_poisson(g, *c_, p, q); };
+  auto precondition = [&](const std::vector<double>& r, std::vector<double>& z) { return apply_preconditioner(r, z); };
+  KrylovStats st = preconditioned_cg_with(g, 0, g.nz(), apply, precondition, rhs_, x, threshold, max_iterations, work_);
+  remove_mean(g, x);
+  fill_cell_halo(g, x);
+  return st;
+}
+
+}  // namespace slurry
