@@ -399,9 +399,9 @@ TEST(FluidReference, BrinkmanLengthOfDiFeliceIsEq60WithFactor096) {
   }
 }
 
-// The momentum operator from the face viscosities computed once per step
-// (momentum_face_viscosities) gives the bits of the form that averages mu_eff at every
-// application, on every unknown face of each component, on an odd grid and the Table I grid.
+// The momentum operator and its inverse diagonal from the face viscosities computed once per step
+// (momentum_face_viscosities) give the bits of the form that averages mu_eff at every
+// application, on every unknown face of each component, on odd grids and the Table I grid.
 TEST(FluidOperators, FaceViscositiesGiveTheSameBits) {
   for (const std::array<int, 3> cells : {std::array<int, 3>{3, 5, 4}, std::array<int, 3>{7, 7, 33},
                                          std::array<int, 3>{1, 2, 2}}) {
@@ -426,10 +426,14 @@ TEST(FluidOperators, FaceViscositiesGiveTheSameBits) {
       std::vector<double> p0 = p, p1 = p;
       apply_momentum_operator(g, d, mu, a, p0, q0);
       apply_momentum_operator(g, d, mu, kf, a, p1, q1);
+      std::vector<double> d0 = g.make_field(0.0), d1 = g.make_field(0.0);
+      momentum_inverse_diagonal(g, d, mu, a, d0);
+      momentum_inverse_diagonal(g, d, mu, kf, a, d1);
       int checked = 0;
       g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int i, int j, int k, std::size_t P) {
         EXPECT_EQ(l0[P], l1[P]) << "L, component " << d << " at " << i << "," << j << "," << k;
         EXPECT_EQ(q0[P], q1[P]) << "a p - L, component " << d << " at " << i << "," << j << "," << k;
+        EXPECT_EQ(d0[P], d1[P]) << "1 / diagonal, component " << d << " at " << i << "," << j << "," << k;
         ++checked;
       });
       EXPECT_GT(checked, 0);

@@ -112,15 +112,38 @@ class FluidGrid {
   double global_max(double local) const { return comm_ ? comm_->max(local) : local; }
 
   // Calls fn(i, j, k, idx) for owned i, j and k in [k_begin, k_end).
+  // A grid that is not parallel() runs them as plain loops: an OpenMP region costs its entry
+  // (libgomp builds a team, with an allocation) even with if (false), hundreds of times per step.
+  // One thread gives the same operations in the same order either way (the same bits).
   template <class Fn>
   void for_each(int k_begin, int k_end, Fn&& fn) const {
     const int nxl = n_[0], nyl = n_[1];
-#pragma omp parallel for collapse(2) schedule(static) if (parallel_)
+    if (!parallel_) {
+      for (int k = k_begin; k < k_end; ++k)
+        for (int j = 0; j < nyl; ++j) {
+          std::size_t idx = index(0, j, k);
+          for (int i = 0; i < nxl; ++i, ++idx) fn(i, j, k, idx);
+        }
+      return;
+    }
+#pragma omp parallel for collapse(2) schedule(static)
     for (int k = k_begin; k < k_end; ++k)
       for (int j = 0; j < nyl; ++j) {
         std::size_t idx = index(0, j, k);
         for (int i = 0; i < nxl; ++i, ++idx) fn(i, j, k, idx);
       }
+  }
+
+  // fn(k) for the layers k in [k_begin, k_end): on the OpenMP threads where parallel(), else a
+  // plain loop (the stencil sweeps that run along whole layers).
+  template <class Fn>
+  void for_layers(int k_begin, int k_end, Fn&& fn) const {
+    if (!parallel_) {
+      for (int k = k_begin; k < k_end; ++k) fn(k);
+      return;
+    }
+#pragma omp parallel for schedule(static)
+    for (int k = k_begin; k < k_end; ++k) fn(k);
   }
 
   // Global sum / maximum of fn(i, j, k, idx) over owned i, j and k in [k_begin, k_end): a brick
@@ -129,7 +152,15 @@ class FluidGrid {
   double sum(int k_begin, int k_end, Fn&& fn) const {
     const int nxl = n_[0], nyl = n_[1];
     double s = 0.0;
-#pragma omp parallel for collapse(2) schedule(static) reduction(+ : s) if (parallel_)
+    if (!parallel_) {
+      for (int k = k_begin; k < k_end; ++k)
+        for (int j = 0; j < nyl; ++j) {
+          std::size_t idx = index(0, j, k);
+          for (int i = 0; i < nxl; ++i, ++idx) s += fn(i, j, k, idx);
+        }
+      return global_sum(s);
+    }
+#pragma omp parallel for collapse(2) schedule(static) reduction(+ : s)
     for (int k = k_begin; k < k_end; ++k)
       for (int j = 0; j < nyl; ++j) {
         std::size_t idx = index(0, j, k);
@@ -141,7 +172,18 @@ class FluidGrid {
   double max(int k_begin, int k_end, Fn&& fn) const {
     const int nxl = n_[0], nyl = n_[1];
     double m = -std::numeric_limits<double>::infinity();
-#pragma omp parallel for collapse(2) schedule(static) reduction(max : m) if (parallel_)
+    if (!parallel_) {
+      for (int k = k_begin; k < k_end; ++k)
+        for (int j = 0; j < nyl; ++j) {
+          std::size_t idx = index(0, j, k);
+          for (int i = 0; i < nxl; ++i, ++idx) {
+            const double v = fn(i, j, k, idx);
+            if (v > m) m = v;
+          }
+        }
+      return global_max(m);
+    }
+#pragma omp parallel for collapse(2) schedule(static) reduction(max : m)
     for (int k = k_begin; k < k_end; ++k)
       for (int j = 0; j < nyl; ++j) {
         std::size_t idx = index(0, j, k);

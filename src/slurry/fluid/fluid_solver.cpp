@@ -500,7 +500,7 @@ void FluidSolver::step(double dt) {
   }
   for (int d = 0; d < 3; ++d) {
     const int kb = velocity_k_begin(g, d), ke = velocity_k_end(g, d);
-    momentum_inverse_diagonal(g, d, mu_eff_, a_[d], inv_diag_[d]);
+    momentum_inverse_diagonal(g, d, mu_eff_, face_mu_[d], a_[d], inv_diag_[d]);
     const std::vector<double>& rhs = rhs_[d];
     const std::vector<double>& a = a_[d];
     const std::vector<double>& u = f_.velocity[d];

@@ -35,12 +35,11 @@ void apply_negative_poisson(const FluidGrid& g, const std::array<std::vector<dou
   // of ny runs of nx (7 on the paper's grid, too short to vectorise). Their stencil stays inside
   // the storage (the neighbouring row's halo) and reads finite halo values.
   const std::size_t first = g.index(0, 0, 0), span = g.index(g.nx() - 1, g.ny() - 1, 0) - first + 1;
-#pragma omp parallel for schedule(static) if (g.parallel())
-  for (int k = 0; k < nz; ++k) {
+  g.for_layers(0, nz, [&](int k) {
     const std::size_t P = first + sz * static_cast<std::size_t>(k);
     negative_poisson_run(q.data() + P, p.data() + P, c[0].data() + P, c[1].data() + P, c[2].data() + P, sy, sz, ih2,
                          span);
-  }
+  });
 }
 
 double remove_mean(const FluidGrid& g, std::vector<double>& f) {

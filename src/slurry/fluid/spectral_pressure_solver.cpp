@@ -8,35 +8,56 @@ namespace slurry {
 
 namespace {
 
-// Orthonormal eigenvectors of the periodic second difference on n points, q[i n + m], and their
-// eigenvalues: the constant (0), then cos and sin of each wave number 0 < w < n / 2
-// (2 - 2 cos(2 pi w / n)), then (-1)^i for an even n (4). n = 1: the constant only (an x-face
-// of a one-cell-wide grid couples the cell with itself: no x part).
-void periodic_basis(int n, std::vector<double>& q, std::vector<double>& lambda) {
+// The orthonormal eigenvectors of the periodic second difference on n points and their eigenvalues,
+// ordered even part first: the constant (eigenvalue 0), cos of each wave number 0 < w < n / 2
+// (2 - 2 cos(2 pi w / n)), (-1)^i for an even n (4), then sin of each w. A column v of the even
+// part has v_i = v_{n-i}, of the odd part v_i = -v_{n-i}: with s_i = r_i + r_{n-i} and d_i = r_i -
+// r_{n-i} (the fold), Q^T r is the ne x ne matrix we on (r_0, s_1 .. s_h, r_{n/2}) and the h x h
+// matrix wo on (d_1 .. d_h), h = (n - 1) / 2 pairs, ne = 1 + h (+ 1 for an even n): about half the
+// operations of the dense n x n product. n = 1: the constant only (an x-face of a one-cell-wide grid
+// couples the cell with itself: no x part).
+void periodic_axis(int n, SpectralPcgPressureSolver::Axis& ax) {
   const std::size_t N = static_cast<std::size_t>(n);
-  q.assign(N * N, 0.0);
-  lambda.assign(N, 0.0);
+  ax.n = n;
+  ax.h = (n - 1) / 2;
+  const bool even = n % 2 == 0;
+  ax.ne = 1 + ax.h + (even ? 1 : 0);
+  std::vector<double> q(N * N, 0.0);  // q[i n + p]
+  ax.lambda.assign(N, 0.0);
   const double c0 = 1.0 / std::sqrt(static_cast<double>(n)), c1 = std::sqrt(2.0 / n);
   const double step = 2.0 * std::numbers::pi / n;
+  const std::size_t ne = static_cast<std::size_t>(ax.ne), h = static_cast<std::size_t>(ax.h);
   for (std::size_t i = 0; i < N; ++i) q[i * N] = c0;
-  std::size_t col = 1;
-  for (int w = 1; 2 * w < n; ++w, col += 2) {
+  for (int w = 1; w <= ax.h; ++w) {
+    const std::size_t cc = static_cast<std::size_t>(w), sc = ne + static_cast<std::size_t>(w - 1);
     for (int i = 0; i < n; ++i) {
       const double angle = step * ((w * i) % n);  // the argument reduced exactly
-      q[static_cast<std::size_t>(i) * N + col] = c1 * std::cos(angle);
-      q[static_cast<std::size_t>(i) * N + col + 1] = c1 * std::sin(angle);
+      q[static_cast<std::size_t>(i) * N + cc] = c1 * std::cos(angle);
+      q[static_cast<std::size_t>(i) * N + sc] = c1 * std::sin(angle);
     }
-    lambda[col] = lambda[col + 1] = 2.0 - 2.0 * std::cos(step * w);
+    ax.lambda[cc] = ax.lambda[sc] = 2.0 - 2.0 * std::cos(step * w);
   }
-  if (n % 2 == 0) {
-    for (int i = 0; i < n; ++i) q[static_cast<std::size_t>(i) * N + col] = (i % 2 ? -c0 : c0);
-    lambda[col] = 4.0;
+  if (even) {
+    for (int i = 0; i < n; ++i) q[static_cast<std::size_t>(i) * N + h + 1] = (i % 2 ? -c0 : c0);
+    ax.lambda[h + 1] = 4.0;
   }
+  // The folded blocks: even input u is point u (u <= h) or n / 2 (u = h + 1); odd input u is pair u + 1.
+  ax.we.assign(ne * ne, 0.0);
+  ax.wet.assign(ne * ne, 0.0);
+  for (std::size_t u = 0; u < ne; ++u) {
+    const std::size_t i = u <= h ? u : N / 2;
+    for (std::size_t p = 0; p < ne; ++p) ax.we[u * ne + p] = ax.wet[p * ne + u] = q[i * N + p];
+  }
+  ax.wo.assign(h * h, 0.0);
+  ax.wot.assign(h * h, 0.0);
+  for (std::size_t u = 0; u < h; ++u)
+    for (std::size_t p = 0; p < h; ++p) ax.wo[u * h + p] = ax.wot[p * h + u] = q[(u + 1) * N + ne + p];
 }
 
 // out_p = sum_i w[i P + p] in_i for p < P, i < I: columns of K contiguous values (in_i at
-// in + i in_stride, out_p at out + p out_stride). Four inputs per pass over an output column, so
-// that the loops over k are long (the layers) and the output is loaded and stored once per four.
+// in + i in_stride, out_p at out + p out_stride). Four inputs per pass over an output column (three
+// where I = 3), so that the loops over k are long (the layers) and the output is loaded and stored
+// once per four.
 void combine_columns(const double* w, int I, int P, const double* in, std::size_t in_stride, double* out,
                      std::size_t out_stride, std::size_t K) {
   for (int p = 0; p < P; ++p) {
@@ -44,6 +65,12 @@ void combine_columns(const double* w, int I, int P, const double* in, std::size_
     const auto col = [&](int i) { return in + static_cast<std::size_t>(i) * in_stride; };
     const auto wt = [&](int i) { return w[static_cast<std::size_t>(i * P + p)]; };
     int i = 0;
+    if (I == 3) {  // the odd block of 7 points: one pass
+      const double w0 = wt(0), w1 = wt(1), w2 = wt(2);
+      const double *__restrict c0 = col(0), *__restrict c1 = col(1), *__restrict c2 = col(2);
+      for (std::size_t k = 0; k < K; ++k) o[k] = w0 * c0[k] + w1 * c1[k] + w2 * c2[k];
+      continue;
+    }
     if (I >= 4) {
       const double w0 = wt(0), w1 = wt(1), w2 = wt(2), w3 = wt(3);
       const double *__restrict c0 = col(0), *__restrict c1 = col(1), *__restrict c2 = col(2), *__restrict c3 = col(3);
@@ -74,12 +101,58 @@ void combine_columns(const double* w, int I, int P, const double* in, std::size_
   }
 }
 
-// The transpose of the n x n matrix q.
-std::vector<double> transposed(const std::vector<double>& q, int n) {
-  std::vector<double> t(q.size());
-  for (int i = 0; i < n; ++i)
-    for (int m = 0; m < n; ++m) t[static_cast<std::size_t>(m * n + i)] = q[static_cast<std::size_t>(i * n + m)];
-  return t;
+// Columns of K values, the i-th at base + i stride.
+struct Columns {
+  double* base;
+  std::size_t stride;
+  double* operator()(int i) const { return base + static_cast<std::size_t>(i) * stride; }
+};
+
+// The fold of the n columns of in (the header of periodic_axis) into out: the even inputs in
+// columns 0 .. ne - 1, the odd ones in ne .. n - 1.
+void fold(const SpectralPcgPressureSolver::Axis& ax, Columns in, Columns out, std::size_t K) {
+  const int n = ax.n, h = ax.h, ne = ax.ne;
+  std::copy_n(in(0), K, out(0));
+  for (int u = 1; u <= h; ++u) {
+    const double *__restrict lo = in(u), *__restrict hi = in(n - u);
+    double *__restrict s = out(u), *__restrict d = out(ne + u - 1);
+    for (std::size_t k = 0; k < K; ++k) {
+      s[k] = lo[k] + hi[k];
+      d[k] = lo[k] - hi[k];
+    }
+  }
+  if (n % 2 == 0) std::copy_n(in(n / 2), K, out(h + 1));
+}
+
+// Its inverse on the even (columns 0 .. ne - 1) and odd (ne .. n - 1) parts: out_u = E_u + O_u,
+// out_{n-u} = E_u - O_u.
+void unfold(const SpectralPcgPressureSolver::Axis& ax, Columns in, Columns out, std::size_t K) {
+  const int n = ax.n, h = ax.h, ne = ax.ne;
+  std::copy_n(in(0), K, out(0));
+  for (int u = 1; u <= h; ++u) {
+    const double *__restrict e = in(u), *__restrict o = in(ne + u - 1);
+    double *__restrict lo = out(u), *__restrict hi = out(n - u);
+    for (std::size_t k = 0; k < K; ++k) {
+      lo[k] = e[k] + o[k];
+      hi[k] = e[k] - o[k];
+    }
+  }
+  if (n % 2 == 0) std::copy_n(in(h + 1), K, out(n / 2));
+}
+
+// c = Q^T r along one axis: r in `data` (n columns), scratch in `tmp`; the modes (periodic_axis's
+// order) back in `data`.
+void forward(const SpectralPcgPressureSolver::Axis& ax, Columns data, Columns tmp, std::size_t K) {
+  fold(ax, data, tmp, K);
+  combine_columns(ax.we.data(), ax.ne, ax.ne, tmp(0), tmp.stride, data(0), data.stride, K);
+  if (ax.h > 0) combine_columns(ax.wo.data(), ax.h, ax.h, tmp(ax.ne), tmp.stride, data(ax.ne), data.stride, K);
+}
+
+// r = Q c, the inverse of forward.
+void backward(const SpectralPcgPressureSolver::Axis& ax, Columns data, Columns tmp, std::size_t K) {
+  combine_columns(ax.wet.data(), ax.ne, ax.ne, data(0), data.stride, tmp(0), tmp.stride, K);
+  if (ax.h > 0) combine_columns(ax.wot.data(), ax.h, ax.h, data(ax.ne), data.stride, tmp(ax.ne), tmp.stride, K);
+  unfold(ax, tmp, data, K);
 }
 
 }  // namespace
@@ -91,10 +164,8 @@ bool SpectralPcgPressureSolver::factorise(const FluidGrid& g, const std::array<s
     nx_ = nx;
     ny_ = ny;
     nm_ = nx * ny;
-    periodic_basis(nx, qx_, lx_);
-    periodic_basis(ny, qy_, ly_);
-    qxt_ = transposed(qx_, nx);
-    qyt_ = transposed(qy_, ny);
+    periodic_axis(nx, ax_);
+    periodic_axis(ny, ay_);
   }
   const std::size_t nm = static_cast<std::size_t>(nm_);
   const double ih2[3] = {1.0 / (g.h(0) * g.h(0)), 1.0 / (g.h(1) * g.h(1)), 1.0 / (g.h(2) * g.h(2))};
@@ -132,7 +203,7 @@ bool SpectralPcgPressureSolver::factorise(const FluidGrid& g, const std::array<s
     for (int n = 0; n < ny; ++n)
       for (int m = 0; m < nx; ++m) {
         const std::size_t q = static_cast<std::size_t>(n * nx + m), at = q * NZ + K;
-        const double e = ex * lx_[static_cast<std::size_t>(m)] + ey * ly_[static_cast<std::size_t>(n)] + halo;
+        const double e = ex * ax_.lambda[static_cast<std::size_t>(m)] + ey * ay_.lambda[static_cast<std::size_t>(n)] + halo;
         const double mult = k > 0 ? b_below * ip_[at - 1] : 0.0;
         t[q] = e + mult * t[q];  // d_k - b_{k+1}: a sum of non-negative terms
         const double piv = t[q] + b_above;
@@ -225,14 +296,12 @@ double SpectralPcgPressureSolver::apply_preconditioner(const std::vector<double>
         a[static_cast<std::size_t>(j * nx + i) * NZ + static_cast<std::size_t>(k)] =
             rk[static_cast<std::size_t>(j) * sy + static_cast<std::size_t>(i)];
   }
-  // Q^T r: along x within each y-row (a -> h), then along y for each x-mode (h -> a): the
-  // coefficient of mode (m, n) in a[(n nx + m) nz + k].
+  // Q^T r: along x within each y-row, then along y for each x-mode: the coefficient of mode
+  // (m, n) in a[(n nx + m) nz + k].
   for (int j = 0; j < ny; ++j)
-    combine_columns(qx_.data(), nx, nx, a + static_cast<std::size_t>(j) * cols_x, NZ,
-                    h + static_cast<std::size_t>(j) * cols_x, NZ, NZ);
+    forward(ax_, {a + static_cast<std::size_t>(j) * cols_x, NZ}, {h + static_cast<std::size_t>(j) * cols_x, NZ}, NZ);
   for (int m = 0; m < nx; ++m)
-    combine_columns(qy_.data(), ny, ny, h + static_cast<std::size_t>(m) * NZ, cols_x, a + static_cast<std::size_t>(m) * NZ,
-                    cols_x, NZ);
+    forward(ay_, {a + static_cast<std::size_t>(m) * NZ, cols_x}, {h + static_cast<std::size_t>(m) * NZ, cols_x}, NZ);
   // T^-1 per mode: L y = hat downwards, then D L^T z = y upwards (the modes side by side).
   const double* __restrict mm = mm_.data();
   const double* __restrict ip = ip_.data();
@@ -247,13 +316,11 @@ double SpectralPcgPressureSolver::apply_preconditioner(const std::vector<double>
       const std::size_t at = q * NZ + static_cast<std::size_t>(k);
       a[at] = a[at] * ip[at] + mm[at + 1] * a[at + 1];
     }
-  // Q z-hat: along y (a -> h), then along x (h -> a).
+  // Q z-hat: along y, then along x.
   for (int m = 0; m < nx; ++m)
-    combine_columns(qyt_.data(), ny, ny, a + static_cast<std::size_t>(m) * NZ, cols_x, h + static_cast<std::size_t>(m) * NZ,
-                    cols_x, NZ);
+    backward(ay_, {a + static_cast<std::size_t>(m) * NZ, cols_x}, {h + static_cast<std::size_t>(m) * NZ, cols_x}, NZ);
   for (int j = 0; j < ny; ++j)
-    combine_columns(qxt_.data(), nx, nx, h + static_cast<std::size_t>(j) * cols_x, NZ,
-                    a + static_cast<std::size_t>(j) * cols_x, NZ, NZ);
+    backward(ax_, {a + static_cast<std::size_t>(j) * cols_x, NZ}, {h + static_cast<std::size_t>(j) * cols_x, NZ}, NZ);
   // z = the columns + the plane correction, and r . z.
   double rz = 0.0;
   for (int k = 0; k < nz; ++k) {

@@ -65,6 +65,14 @@ class SpectralPcgPressureSolver final : public PressureSolver {
   // No halo entry is read or written.
   double apply_preconditioner(const std::vector<double>& r, std::vector<double>& z);
 
+  // One periodic axis of the transform: its eigenvectors, folded into an even and an odd block
+  // (spectral_pressure_solver.cpp, periodic_axis).
+  struct Axis {
+    int n = 0, h = 0, ne = 0;                  // points, cos/sin pairs, size of the even block
+    std::vector<double> lambda;                // eigenvalue per mode, even block first
+    std::vector<double> we, wet, wo, wot;      // even block (ne x ne), odd block (h x h), transposes
+  };
+
  private:
   bool factorise(const FluidGrid& grid, const std::array<std::vector<double>, 3>& c);
   void plane_correction(const std::vector<double>& r);
@@ -74,9 +82,7 @@ class SpectralPcgPressureSolver final : public PressureSolver {
   bool active_ = false;
   LinePcgPressureSolver fallback_;
   int nx_ = 0, ny_ = 0, nm_ = 0;      // plane size, nm = nx ny modes (index n nx + m)
-  std::vector<double> qx_, qy_;       // Q_x[i nx + m], Q_y[j ny + n]
-  std::vector<double> qxt_, qyt_;     // their transposes
-  std::vector<double> lx_, ly_;       // eigenvalues l_m, l_n
+  Axis ax_, ay_;                      // the x and y transforms
   std::vector<double> mm_, ip_;       // per mode and local layer ([q nz + k]): Thomas multiplier m_k, 1 / pivot
   std::vector<double> col_, hat_;     // the residual as columns over the layers, and scratch (nm nz each)
   std::vector<double> plane_b_, plane_s_, plane_c_;  // the plane correction, as in the line solver

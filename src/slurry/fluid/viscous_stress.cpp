@@ -47,34 +47,74 @@ void implicit_viscous_term(const FluidGrid& g, int d, const std::vector<double>&
   });
 }
 
+namespace {
+
+// n consecutive entries of stress_divergence's sum for component d, e1 < e2 the other two
+// directions: the same expressions in the same order as the cell-by-cell form (same bits), with
+// restrict-qualified pointers (offset to the run's first entry) so that it vectorises.
+struct StressRun {
+  const double *ud, *vd, *ex, *ue1, *ve1, *ue2, *ve2;
+  std::size_t sd, se1, se2;
+  double eta, hd, he1, he2;
+};
+
+void stress_divergence_run(const StressRun& a, double* __restrict out, std::size_t n) {
+  const double* __restrict ud = a.ud;
+  const double* __restrict vd = a.vd;
+  const double* __restrict ex = a.ex;
+  const double* __restrict ue1 = a.ue1;
+  const double* __restrict ve1 = a.ve1;
+  const double* __restrict ue2 = a.ue2;
+  const double* __restrict ve2 = a.ve2;
+  const std::size_t sd = a.sd, se1 = a.se1, se2 = a.se2;
+  const double eta = a.eta, hd = a.hd, he1 = a.he1, he2 = a.he2;
+  for (std::size_t i = 0; i < n; ++i) {
+    // Normal stress tau_dd at the cells i (above the face) and i - sd (below).
+    const double tp = 2.0 * (eta * (vd[i + sd] - vd[i]) + ex[i] * (ud[i + sd] - ud[i])) / hd;
+    const std::size_t b = i - sd;
+    const double tm = 2.0 * (eta * (vd[b + sd] - vd[b]) + ex[b] * (ud[b + sd] - ud[b])) / hd;
+    double div = (tp - tm) / hd;
+    // Shear stress tau_de on the +e edge of the d-face Q, at Q = i and Q = i - se.
+    {
+      const std::size_t q = i, m = i - se1;
+      const double gvp = (vd[q + se1] - vd[q]) / he1 + (ve1[q + se1] - ve1[q + se1 - sd]) / hd;
+      const double gup = (ud[q + se1] - ud[q]) / he1 + (ue1[q + se1] - ue1[q + se1 - sd]) / hd;
+      const double sp = eta * gvp + 0.25 * (ex[q] + ex[q - sd] + ex[q + se1] + ex[q - sd + se1]) * gup;
+      const double gvm = (vd[m + se1] - vd[m]) / he1 + (ve1[m + se1] - ve1[m + se1 - sd]) / hd;
+      const double gum = (ud[m + se1] - ud[m]) / he1 + (ue1[m + se1] - ue1[m + se1 - sd]) / hd;
+      const double sm = eta * gvm + 0.25 * (ex[m] + ex[m - sd] + ex[m + se1] + ex[m - sd + se1]) * gum;
+      div += (sp - sm) / he1;
+    }
+    {
+      const std::size_t q = i, m = i - se2;
+      const double gvp = (vd[q + se2] - vd[q]) / he2 + (ve2[q + se2] - ve2[q + se2 - sd]) / hd;
+      const double gup = (ud[q + se2] - ud[q]) / he2 + (ue2[q + se2] - ue2[q + se2 - sd]) / hd;
+      const double sp = eta * gvp + 0.25 * (ex[q] + ex[q - sd] + ex[q + se2] + ex[q - sd + se2]) * gup;
+      const double gvm = (vd[m + se2] - vd[m]) / he2 + (ve2[m + se2] - ve2[m + se2 - sd]) / hd;
+      const double gum = (ud[m + se2] - ud[m]) / he2 + (ue2[m + se2] - ue2[m + se2 - sd]) / hd;
+      const double sm = eta * gvm + 0.25 * (ex[m] + ex[m - sd] + ex[m + se2] + ex[m - sd + se2]) * gum;
+      div += (sp - sm) / he2;
+    }
+    out[i] = div;
+  }
+}
+
+}  // namespace
+
+// Along whole layers (the x-halo entries between a layer's rows ride along and get values of no
+// meaning, as in apply_negative_poisson; their stencils stay inside the storage).
 void stress_divergence(const FluidGrid& g, int d, double eta_e, const std::vector<double>& ex,
                        const FaceVector& u, const FaceVector& v, std::vector<double>& out) {
   const Strides st(g);
-  const std::size_t sd = st.s[d];
-  const double hd = st.h[d];
-  const std::vector<double>& ud = u[d];
-  const std::vector<double>& vd = v[d];
-  g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
-    // Normal stress tau_dd at the cells P (above the face) and P - e_d (below).
-    auto tau_dd = [&](std::size_t Q) {
-      return 2.0 * (eta_e * (vd[Q + sd] - vd[Q]) + ex[Q] * (ud[Q + sd] - ud[Q])) / hd;
-    };
-    double div = (tau_dd(P) - tau_dd(P - sd)) / hd;
-    for (int e = 0; e < 3; ++e) {
-      if (e == d) continue;
-      const std::size_t se = st.s[e];
-      const double he = st.h[e];
-      const std::vector<double>& ue = u[e];
-      const std::vector<double>& ve = v[e];
-      // Shear stress tau_de on the +e edge of the d-face Q.
-      auto tau_de = [&](std::size_t Q) {
-        const double gv = (vd[Q + se] - vd[Q]) / he + (ve[Q + se] - ve[Q + se - sd]) / hd;
-        const double gu = (ud[Q + se] - ud[Q]) / he + (ue[Q + se] - ue[Q + se - sd]) / hd;
-        return eta_e * gv + edge_average(ex, Q, sd, se) * gu;
-      };
-      div += (tau_de(P) - tau_de(P - se)) / he;
-    }
-    out[P] = div;
+  const int e1 = d == 0 ? 1 : 0, e2 = d == 2 ? 1 : 2;
+  const std::size_t first = g.index(0, 0, 0), span = g.index(g.nx() - 1, g.ny() - 1, 0) - first + 1;
+  const std::size_t sz = st.s[2];
+  g.for_layers(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int k) {
+    const std::size_t P = first + sz * static_cast<std::size_t>(k);
+    const StressRun run{u[d].data() + P,  v[d].data() + P, ex.data() + P, u[e1].data() + P, v[e1].data() + P,
+                        u[e2].data() + P, v[e2].data() + P, st.s[d], st.s[e1], st.s[e2], eta_e, st.h[d],
+                        st.h[e1],          st.h[e2]};
+    stress_divergence_run(run, out.data() + P, span);
   });
 }
 
@@ -133,12 +173,11 @@ void momentum_layers(const FluidGrid& g, int d, const std::vector<double>& mu, c
   const std::size_t sy = st.s[1], sz = st.s[2];
   const std::size_t first = g.index(0, 0, 0), span = g.index(g.nx() - 1, g.ny() - 1, 0) - first + 1;
   const int kb = velocity_k_begin(g, d), ke = velocity_k_end(g, d);
-#pragma omp parallel for schedule(static) if (g.parallel())
-  for (int layer = kb; layer < ke; ++layer) {
+  g.for_layers(kb, ke, [&](int layer) {
     const std::size_t P = first + sz * static_cast<std::size_t>(layer);
     momentum_run<WithA>(q.data() + P, p.data() + P, WithA ? a + P : nullptr, k[0] + P, k[1] + P, k[2] + P, sy, sz,
                         st.ih2, span);
-  }
+  });
 }
 
 }  // namespace
@@ -207,6 +246,28 @@ double wall_shear_stress(const FluidGrid& g, int d, bool top, double eta_e, cons
     return eta_e * gv + edge_average(ex, P, sd, sz) * gu;
   });
   return total / (static_cast<double>(g.n_whole(0)) * g.n_whole(1));  // the whole wall's faces
+}
+
+void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<double>& mu, const FaceVector& kf,
+                               const std::vector<double>& a, std::vector<double>& inv_diag) {
+  const Strides st(g);
+  const int nz = g.nz();
+  const double* k[3];
+  for (int e = 0; e < 3; ++e) k[e] = e == d ? mu.data() : kf[e].data();
+  const bool tangential = d < 2, bottom = g.bottom_wall(), top = g.top_wall();
+  g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int layer, std::size_t P) {
+    double diag = a[P];
+    for (int e = 0; e < 3; ++e) {
+      double mp = k[e][P], mm = k[e][P - st.s[e]];
+      // Mirrored ghost of a tangential component: the wall-side coefficient counts twice.
+      if (e == 2 && tangential) {
+        if (layer == 0 && bottom) mm *= 2.0;
+        if (layer == nz - 1 && top) mp *= 2.0;
+      }
+      diag += st.ih2[e] * (mp + mm);
+    }
+    inv_diag[P] = 1.0 / diag;
+  });
 }
 
 }  // namespace slurry

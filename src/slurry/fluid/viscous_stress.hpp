@@ -68,6 +68,10 @@ void apply_momentum_operator(const FluidGrid& g, int d, const std::vector<double
 void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<double>& mu_eff,
                                const std::vector<double>& a, std::vector<double>& inv_diag);
 
+// The same from the face viscosities (the same bits).
+void momentum_inverse_diagonal(const FluidGrid& g, int d, const std::vector<double>& mu_eff, const FaceVector& kf,
+                               const std::vector<double>& a, std::vector<double>& inv_diag);
+
 // The wall contribution moved to the right-hand side: for a tangential component d (0, 1) and
 // wall velocities (bottom, top), rhs += 2 mu_wall U_wall / hz^2 on the wall-adjacent faces.
 void add_wall_velocity_terms(const FluidGrid& g, int d, const std::vector<double>& mu_eff, double bottom,
