@@ -159,6 +159,7 @@ void backward(const SpectralPcgPressureSolver::Axis& ax, Columns data, Columns t
 
 bool SpectralPcgPressureSolver::factorise(const FluidGrid& g, const std::array<std::vector<double>, 3>& c) {
   const int nx = g.nx(), ny = g.ny(), nz = g.nz();
+  // The same on every brick (they are all cut alike, and a slab holds whole planes).
   if (nx != g.n_whole(0) || ny != g.n_whole(1) || nx + ny > kMaxSpectralWidth) return false;
   if (nx != nx_ || ny != ny_) {
     nx_ = nx;
@@ -167,6 +168,30 @@ bool SpectralPcgPressureSolver::factorise(const FluidGrid& g, const std::array<s
     periodic_axis(nx, ax_);
     periodic_axis(ny, ay_);
   }
+  // The slab's own conditions (local data), then the global plane sums: every brick reaches the
+  // collective calls, and the decision is taken together.
+  bool ok = factorise_modes(g, c);
+  const double ih2z = 1.0 / (g.h(2) * g.h(2));
+  // The plane correction's couplings B_K (sums over the planes, whole-grid faces), as the line
+  // solver builds them.
+  const int nzw = g.nz_whole();
+  plane_b_.assign(static_cast<std::size_t>(nzw), 0.0);
+  plane_s_.assign(static_cast<std::size_t>(nzw), 0.0);
+  plane_c_.assign(static_cast<std::size_t>(nz), 0.0);
+  for (int k = 0; k < nz; ++k) {
+    double b = 0.0;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) b += c[2][g.index(i, j, k)] * ih2z;
+    plane_b_[static_cast<std::size_t>(g.k_offset() + k)] = b;
+  }
+  if (g.comm()) g.comm()->sum(plane_b_);
+  for (int K = 1; K < nzw; ++K)
+    if (!(plane_b_[static_cast<std::size_t>(K)] > 0 && std::isfinite(plane_b_[static_cast<std::size_t>(K)]))) ok = false;
+  return g.global_max(ok ? 0.0 : 1.0) == 0.0;
+}
+
+bool SpectralPcgPressureSolver::factorise_modes(const FluidGrid& g, const std::array<std::vector<double>, 3>& c) {
+  const int nx = nx_, ny = ny_, nz = g.nz();
   const std::size_t nm = static_cast<std::size_t>(nm_);
   const double ih2[3] = {1.0 / (g.h(0) * g.h(0)), 1.0 / (g.h(1) * g.h(1)), 1.0 / (g.h(2) * g.h(2))};
   const double inv_n = 1.0 / nm_;
@@ -180,17 +205,17 @@ bool SpectralPcgPressureSolver::factorise(const FluidGrid& g, const std::array<s
     }
     return s * inv_n;
   };
-  std::vector<double>& bz = plane_c_;  // the z-couplings cz_K / hz^2, K = 0 .. nz (scratch, reset below)
+  std::vector<double>& bz = plane_s_;  // the z-couplings cz_K / hz^2, K = 0 .. nz (scratch, reset after)
   bz.assign(static_cast<std::size_t>(nz) + 1, 0.0);
   for (int k = 0; k <= nz; ++k) bz[static_cast<std::size_t>(k)] = plane_mean(c[2], k) * ih2[2];
   for (int k = 0; k <= nz; ++k)
     if (!std::isfinite(bz[static_cast<std::size_t>(k)])) return false;
   // Mode-major storage: the column of mode q over the layers is [q nz, q nz + nz).
   const std::size_t NZ = static_cast<std::size_t>(nz);
-  mm_.assign(NZ * nm, 0.0);
-  ip_.assign(NZ * nm, 0.0);
-  hat_.assign(NZ * nm, 0.0);
-  col_.assign(NZ * nm, 0.0);
+  mm_.resize(NZ * nm);  // every entry written below (resize: no fill once the size is set)
+  ip_.resize(NZ * nm);
+  hat_.resize(NZ * nm);  // scratch of apply_preconditioner, written before it is read
+  col_.resize(NZ * nm);
   std::vector<double> t(nm, 0.0);
   for (int k = 0; k < nz; ++k) {
     const std::size_t K = static_cast<std::size_t>(k);
@@ -220,32 +245,15 @@ bool SpectralPcgPressureSolver::factorise(const FluidGrid& g, const std::array<s
     std::fill_n(mm_.begin(), NZ, 0.0);
     std::fill_n(ip_.begin(), NZ, 0.0);
   }
-  // The plane correction's couplings B_K (sums over the planes, whole-grid faces), as the line
-  // solver builds them.
-  const int nzw = g.nz_whole();
-  plane_b_.assign(static_cast<std::size_t>(nzw), 0.0);
-  plane_s_.assign(static_cast<std::size_t>(nzw), 0.0);
-  plane_c_.assign(static_cast<std::size_t>(nz), 0.0);
-  for (int k = 0; k < nz; ++k) {
-    double b = 0.0;
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) b += c[2][g.index(i, j, k)] * ih2[2];
-    plane_b_[static_cast<std::size_t>(g.k_offset() + k)] = b;
-  }
-  if (g.comm()) g.comm()->sum(plane_b_);
-  for (int K = 1; K < nzw; ++K)
-    if (!(plane_b_[static_cast<std::size_t>(K)] > 0 && std::isfinite(plane_b_[static_cast<std::size_t>(K)])))
-      return false;
   return true;
 }
 
 void SpectralPcgPressureSolver::set_coefficients(const FluidGrid& grid, const std::array<std::vector<double>, 3>& c) {
   grid_ = &grid;
   c_ = &c;
-  rhs_.assign(grid.storage_size(), 0.0);
-  // On a brick every rank takes the same branch: the conditions are on the whole planes (a slab
-  // holds them whole) and on the global plane sums; a brick cut in x or y fails the first test
-  // on every rank.
+  rhs_.resize(grid.storage_size());  // its owned entries are written by every solve
+  // On a brick every rank takes the same branch: a brick cut in x or y fails the first test on
+  // every rank, and the data-dependent conditions are combined over the ranks (factorise).
   active_ = factorise(grid, c);
   if (!active_) fallback_.set_coefficients(grid, c);
 }

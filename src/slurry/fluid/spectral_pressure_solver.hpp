@@ -74,7 +74,8 @@ class SpectralPcgPressureSolver final : public PressureSolver {
   };
 
  private:
-  bool factorise(const FluidGrid& grid, const std::array<std::vector<double>, 3>& c);
+  bool factorise(const FluidGrid& grid, const std::array<std::vector<double>, 3>& c);  // collective
+  bool factorise_modes(const FluidGrid& grid, const std::array<std::vector<double>, 3>& c);  // local
   void plane_correction(const std::vector<double>& r);
 
   const FluidGrid* grid_ = nullptr;
