@@ -28,12 +28,14 @@
 // x^T A x / x^T A_s x lies between the smallest and largest face ratio c / c_s, the condition
 // number is at most max(c / c_s) / min(c / c_s), whatever the grid's size or aspect ratio.
 //
-// Cost per iteration: the transforms are dense (nx + ny multiply-adds per cell each way, about
-// 4 x 14 per cell on the 7 x 7 planes), no FFT: the planes of this code are small. Where they are
-// not (nx + ny > kMaxSpectralWidth), on a brick cut in x or y (the transform needs whole planes),
-// or where the plane-averaged problem is singular or not finite (a closed plane, a plane with no
-// x, y coupling, NaN), the solver is the line solver (LinePcgPressureSolver with the plane
-// correction) instead, decided at each set_coefficients.
+// Cost per iteration: the transforms are dense products (no FFT: the planes of this code are
+// small), each axis folded into its even and odd parts (about (nx + ny) / 2 multiply-adds per cell
+// each way), on the residual stored as columns over the layers; in all about 1.65 line-solver
+// iterations, for 3 times fewer iterations in the Table I bench (13.7 against 41). Where the
+// planes are large (nx + ny > kMaxSpectralWidth), on a brick cut in x or y (the transform needs
+// whole planes), or where the plane-averaged problem is singular or not finite (a closed plane,
+// no x or no y coupling in any layer, NaN), the solver is the line solver (LinePcgPressureSolver
+// with the plane correction) instead, decided at each set_coefficients (over all ranks together).
 //
 // A z-slab of a distributed run (whole x-y planes) keeps the transform: its z-tridiagonals stop at
 // the slab (the coupling to the neighbouring slab's layer stays on the diagonal: block-Jacobi, no
