@@ -430,10 +430,20 @@ TEST(FluidOperators, FaceViscositiesGiveTheSameBits) {
       momentum_inverse_diagonal(g, d, mu, a, d0);
       momentum_inverse_diagonal(g, d, mu, kf, a, d1);
       int checked = 0;
+#if defined(__FMA__)
+      // A build that may fuse multiply-adds (-march=native; the default preset is portable x86-64,
+      // without FMA) is free to fuse the two loops differently: equal to round-off there.
+      const auto scale = [&](const std::vector<double>& x) {
+        return g.max(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) { return std::abs(x[P]); });
+      };
+      const double tl = 1e-12 * scale(l0), tq = 1e-12 * scale(q0), td = 1e-12 * scale(d0);
+#else
+      const double tl = 0.0, tq = 0.0, td = 0.0;
+#endif
       g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int i, int j, int k, std::size_t P) {
-        EXPECT_EQ(l0[P], l1[P]) << "L, component " << d << " at " << i << "," << j << "," << k;
-        EXPECT_EQ(q0[P], q1[P]) << "a p - L, component " << d << " at " << i << "," << j << "," << k;
-        EXPECT_EQ(d0[P], d1[P]) << "1 / diagonal, component " << d << " at " << i << "," << j << "," << k;
+        EXPECT_NEAR(l0[P], l1[P], tl) << "L, component " << d << " at " << i << "," << j << "," << k;
+        EXPECT_NEAR(q0[P], q1[P], tq) << "a p - L, component " << d << " at " << i << "," << j << "," << k;
+        EXPECT_NEAR(d0[P], d1[P], td) << "1 / diagonal, component " << d << " at " << i << "," << j << "," << k;
         ++checked;
       });
       EXPECT_GT(checked, 0);
