@@ -77,6 +77,11 @@ target_compile_definitions(slurry_lib PUBLIC SLURRY_VERSION="${PROJECT_VERSION}"
 
 add_executable(slurry src/slurry/app/main.cpp)
 target_link_libraries(slurry PRIVATE slurry_lib slurry_warnings)
+
+# The pressure solve alone (docs/performance.md, "Issue 7, session 10: the fluid step"): built with
+# everything so that it keeps compiling; run build/default/pressure_solve.
+add_executable(pressure_solve bench/pressure_solve.cpp)
+target_link_libraries(pressure_solve PRIVATE slurry_lib slurry_warnings)
 set_target_properties(slurry PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(SLURRY_TESTS)

@@ -1,14 +1,10 @@
 // Micro-benchmark of the pressure projection's solve alone (docs/performance.md, "Issue 7,
 // session 10: the fluid step"): set_coefficients + solve of each PressureSolver on the Table I
 // grid (7 x 7 x 33 cells, walls at z = 0 and Lz, the paper's 0.23 x 0.23 x 1.08 mm cell), repeated
-// with warm caches; prints iterations and microseconds per solve. Not part of the CMake build
-// (bench/ holds no targets); after `cmake --build --preset default`:
+// with warm caches; prints iterations and microseconds per solve. Built with the rest (CMake
+// target `pressure_solve`):
 //
-//   g++ -std=c++20 -O3 -fopenmp -Isrc bench/pressure_solve.cpp build/default/libslurry_lib.a \
-//       -lfmt -o /tmp/pressure_solve && OMP_WAIT_POLICY=active taskset -c 0 /tmp/pressure_solve
-//
-// (add the MPI and HDF5 libraries where the link asks for them:
-//  $(pkg-config --libs ompi hdf5-serial 2>/dev/null)).
+//   cmake --build --preset default && OMP_WAIT_POLICY=active taskset -c 0 build/default/pressure_solve
 //
 // The problems: face coefficients c = eps_f / (rho/dt + n beta_f / eps_f) from a void fraction per
 // cell (eps uniform in [0.40, 0.50], Di Felice-like drag n beta ~ eps^-3.7 (1 - eps), the bench's
