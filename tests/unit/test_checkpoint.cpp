@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -62,7 +63,7 @@ std::string read_text(const fs::path& p) {
 }
 
 // Index of the first entry where a and b differ, or -1 (EXPECT_EQ on whole vectors prints too much).
-long first_difference(const std::vector<double>& a, const std::vector<double>& b) {
+long first_difference(std::span<const double> a, std::span<const double> b) {
   if (a.size() != b.size()) return 0;
   for (std::size_t i = 0; i < a.size(); ++i)
     if (a[i] != b[i]) return static_cast<long>(i);

@@ -618,7 +618,7 @@ TEST(CouplingExchange, ToFluidGivesTheSameBitsOnAnyTeam) {
     std::iota(order.begin(), order.end(), std::size_t{0});
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.z[a] < p.z[b]; });
     for (auto* v : p.double_arrays()) {
-      std::vector<double> w(v->size());
+      ParticleArray w(v->size());
       for (std::size_t r = 0; r < order.size(); ++r) w[r] = (*v)[order[r]];
       *v = w;
     }

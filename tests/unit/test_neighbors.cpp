@@ -280,7 +280,8 @@ TEST(NeighborList, ATeamBuildsTheListOfOneThread) {
   Box box;
   box.set_size({150e-6, 150e-6, 150e-6});
   struct Built {
-    std::vector<double> x, shear_x;
+    ParticleArray x;
+    std::vector<double> shear_x;
     std::vector<std::uint32_t> order, first, partner;
     std::vector<std::uint8_t> touching;
   };

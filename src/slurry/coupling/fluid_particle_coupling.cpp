@@ -20,16 +20,16 @@ namespace {
 
 double sphere_volume(double a) { return 4.0 / 3.0 * std::numbers::pi * a * a * a; }
 
-template <class T>
-void permute(std::vector<T>& v, const std::vector<std::size_t>& from) {
+template <class T, class A>
+void permute(std::vector<T, A>& v, const std::vector<std::size_t>& from) {
   if (v.size() != from.size()) return;
-  std::vector<T> out(v.size());
+  std::vector<T, A> out(v.size());
   for (std::size_t r = 0; r < from.size(); ++r) out[r] = v[from[r]];
   v.swap(out);
 }
 
-void permute3(std::array<std::vector<double>, 3>& v, const std::vector<std::size_t>& from) {
-  for (std::vector<double>& c : v) permute(c, from);
+void permute3(std::array<ParticleArray, 3>& v, const std::vector<std::size_t>& from) {
+  for (ParticleArray& c : v) permute(c, from);
 }
 
 void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from) {
@@ -648,7 +648,7 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
     const std::size_t r = it->second;
     leaving[r] = 1;
     const auto push3 = [&](const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); };
-    const auto push_soa = [&](const std::array<std::vector<double>, 3>& v) {
+    const auto push_soa = [&](const std::array<ParticleArray, 3>& v) {
       out.insert(out.end(), {v[0][r], v[1][r], v[2][r]});
     };
     out.push_back(static_cast<double>(id));
@@ -701,7 +701,7 @@ void FluidParticleCoupling::unpack(std::span<const double> in) {
     at += 3;
     return v;
   };
-  const auto get_soa = [&](std::array<std::vector<double>, 3>& v) {
+  const auto get_soa = [&](std::array<ParticleArray, 3>& v) {
     for (int d = 0; d < 3; ++d) v[d].push_back(in[at++]);
   };
   while (at < in.size()) {

@@ -145,11 +145,12 @@ class FluidParticleCoupling : public ParticleRider {
   std::size_t clamped_ = 0;
 
   std::vector<std::int64_t> ids_;
-  std::vector<double> beta_;
+  ParticleArray beta_;
   // One array per component, so that the per-DEM-step loop (add_drag_rows) streams them, two or
   // more particles per SIMD operation: the interval's drag sum, the buoyancy and u_e(x_r) (the
-  // last two sampled together, once per fluid step).
-  std::array<std::vector<double>, 3> drag_sum_, buoyancy_, fluid_velocity_;
+  // last two sampled together, once per fluid step). ParticleArray: each on its own cache line of
+  // the page, as the particles' arrays the loop streams with them (core/staggered_allocator.hpp).
+  std::array<ParticleArray, 3> drag_sum_, buoyancy_, fluid_velocity_;
   std::vector<Vec3> omega_fluid_;
   long steps_accumulated_ = 0;
   bool ready_ = false, sampled_ = false, rotation_sampled_ = false;
@@ -164,7 +165,7 @@ class FluidParticleCoupling : public ParticleRider {
   // a face (divided_shares_slack, per axis): where and with which radius each row was computed,
   // its slack. Not state: a restart without them recomputes every row, to the same values.
   std::vector<Vec3> share_position_, share_slack_;
-  std::vector<double> share_radius_;
+  ParticleArray share_radius_;
   ParticleCellShares shares_scratch_;
   std::vector<ParticleChunk> chunks_;  // to_fluid's work: its fixed chunks of rows (particle_chunks.hpp)
   std::vector<char> holds_solid_;      // to_fluid's work: the cells this rank's particles touch

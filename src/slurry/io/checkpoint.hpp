@@ -65,8 +65,8 @@ class CheckpointWriter : public CheckpointArchive {
     if constexpr (std::is_same_v<T, std::string>) file_.write_string(path(name), v);
     else file_.set_attribute<detail::Hdf5Stored<T>>(group_, name, static_cast<detail::Hdf5Stored<T>>(v));
   }
-  template <class T>
-  void array(const std::string& name, const std::vector<T>& v) {
+  template <class T, class A>
+  void array(const std::string& name, const std::vector<T, A>& v) {
     if constexpr (std::is_same_v<T, Vec3>) {
       std::vector<double> flat(3 * v.size());
       for (std::size_t i = 0; i < v.size(); ++i) {
@@ -97,13 +97,13 @@ class CheckpointReader : public CheckpointArchive {
     if constexpr (std::is_same_v<T, std::string>) v = file_.read_string(path(name));
     else v = static_cast<T>(file_.attribute<detail::Hdf5Stored<T>>(group_, name));
   }
-  template <class T>
-  void array(const std::string& name, std::vector<T>& v) const {
+  template <class T, class A>
+  void array(const std::string& name, std::vector<T, A>& v) const {
     if constexpr (std::is_same_v<T, Vec3>) {
       const std::vector<double> flat = file_.read<double>(path(name), 3);
       v.resize(flat.size() / 3);
       for (std::size_t i = 0; i < v.size(); ++i) v[i] = {flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]};
-    } else if constexpr (std::is_same_v<detail::Hdf5Stored<T>, T>) {
+    } else if constexpr (std::is_same_v<detail::Hdf5Stored<T>, T> && std::is_same_v<A, std::allocator<T>>) {
       v = file_.read<T>(path(name));
     } else {
       const auto stored = file_.read<detail::Hdf5Stored<T>>(path(name));

@@ -65,8 +65,8 @@ class Hdf5File {
 
   bool exists(const std::string& path) const;
 
-  template <class T>
-  void write(const std::string& path, const std::vector<T>& v, hsize_t columns = 1) {
+  template <class T, class A>
+  void write(const std::string& path, const std::vector<T, A>& v, hsize_t columns = 1) {
     static_assert(kHdf5Scalar<T>);
     write_raw(path, type_of<T>(), v.data(), v.size(), columns);
   }

@@ -15,8 +15,8 @@ inline std::uint64_t pair_key(std::int64_t a, std::int64_t b) {
   return (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint64_t>(b);
 }
 
-template <class T>
-void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::vector<T>& scratch) {
+template <class T, class A>
+void permute(std::vector<T, A>& v, const std::vector<std::uint32_t>& order, std::vector<T, A>& scratch) {
   scratch.resize(v.size());
   for (std::size_t i = 0; i < order.size(); ++i) scratch[i] = v[order[i]];
   v.swap(scratch);

@@ -43,7 +43,7 @@ struct NeighborList {
   // its partners' lines (0: none, a small system); interactions/pair_forces.cpp, forward_span.
   std::uint32_t row_ahead = 0;
   bool wraps_between_builds = false;
-  std::vector<double> x0, y0, z0;  // positions at the last build (displacement check)
+  ParticleArray x0, y0, z0;  // positions at the last build (displacement check)
   double le_offset0 = 0;            // Lees-Edwards offset at the last build
   // Simulation time of the last build (set by the caller; NaN: unknown, e.g. a checkpoint
   // written before it was kept, until the next build), for needs_rebuild_streaming.
@@ -117,10 +117,10 @@ class NeighborBuilder {
   std::vector<std::vector<int>> stencil_;  // unique neighbour cells of each cell
   // Scratch for history carry-over (kept between builds: no allocation once warm).
   std::vector<PairHistory> kept_;
-  std::vector<std::vector<double>> scratch_;             // one per thread of sort_by_cell's team
+  std::vector<ParticleArray> scratch_;                   // one per thread of sort_by_cell's team (swapped in)
   std::vector<std::vector<std::uint32_t>> block_partners_;  // list_pairs' rows, one block per thread
-  std::vector<std::int64_t> scratch_id_;
-  std::vector<int> scratch_int_;
+  StaggeredVector<std::int64_t> scratch_id_;
+  StaggeredVector<int> scratch_int_;
 };
 
 }  // namespace slurry

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include <omp.h>
@@ -95,8 +96,8 @@ namespace integrator_detail {
 // kept in registers: Simulation::run_steps fuses it into the next step's pass, the same two
 // additions in the same order as half_kick then kick_drift, one pass over the arrays less.
 template <bool kFold, bool kStreaming, bool kPreKick = false>
-inline void kick_drift_rows(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                            const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
+inline void kick_drift_rows(ParticleSet& p, double dt, std::span<const double> x0, std::span<const double> y0,
+                            std::span<const double> z0, double Lx, double Ly, std::array<double, 2> streaming,
                             std::size_t lo, std::size_t hi, double& max2_io, double& max2a_io) {
   const double h = 0.5 * dt;
   const double hx = 0.5 * Lx, hy = 0.5 * Ly;
@@ -163,8 +164,8 @@ inline void kick_drift_rows(ParticleSet& p, double dt, const std::vector<double>
 // `moved2` (what kick_drift returns) and `absolute2` by this block's displacements. With
 // `pre_kick`, half_kick(p, dt) of these particles first, in the same pass (kick_drift_rows). The
 // periods Lx, Ly (> 0) fold the displacements as in kick_drift (the resolved coupling wraps).
-inline void kick_drift_range(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                             const std::vector<double>& z0, double Lx, double Ly, std::array<double, 2> streaming,
+inline void kick_drift_range(ParticleSet& p, double dt, std::span<const double> x0, std::span<const double> y0,
+                             std::span<const double> z0, double Lx, double Ly, std::array<double, 2> streaming,
                              bool pre_kick, std::size_t lo, std::size_t hi, double& moved2, double& absolute2) {
   using integrator_detail::kick_drift_rows;
   const bool fold = Lx > 0 && Ly > 0, stream = streaming[0] != 0.0 || streaming[1] != 0.0;
@@ -183,8 +184,8 @@ inline void kick_drift_range(ParticleSet& p, double dt, const std::vector<double
   absolute2 = std::max(absolute2, m2a);
 }
 
-inline double kick_drift(ParticleSet& p, double dt, const std::vector<double>& x0, const std::vector<double>& y0,
-                         const std::vector<double>& z0, double Lx = 0, double Ly = 0,
+inline double kick_drift(ParticleSet& p, double dt, std::span<const double> x0, std::span<const double> y0,
+                         std::span<const double> z0, double Lx = 0, double Ly = 0,
                          std::array<double, 2> streaming = {0.0, 0.0}, double* absolute2 = nullptr) {
   const std::size_t n = p.owned();  // ghosts follow their owners
   double moved = 0, absolute = 0;   // maxima: exact in any order

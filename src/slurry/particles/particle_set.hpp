@@ -6,24 +6,31 @@
 #include <cstdint>
 #include <vector>
 
+#include "slurry/core/staggered_allocator.hpp"
 #include "slurry/core/vec3.hpp"
 
 namespace slurry {
 
+// One per-particle array of the set (and of the per-particle rows that other modules keep in the
+// set's order): a vector whose blocks start on their own cache line of the page, so that the
+// loops streaming many of them side by side do not map them all to one L1 set
+// (core/staggered_allocator.hpp).
+using ParticleArray = StaggeredVector<double>;
+
 struct ParticleSet {
-  std::vector<double> x, y, z;     // position
-  std::vector<double> vx, vy, vz;  // velocity
-  std::vector<double> wx, wy, wz;  // angular velocity
-  std::vector<double> fx, fy, fz;  // force (this step)
-  std::vector<double> tx, ty, tz;  // torque (this step)
-  std::vector<double> radius, inv_mass, inv_inertia;
+  ParticleArray x, y, z;     // position
+  ParticleArray vx, vy, vz;  // velocity
+  ParticleArray wx, wy, wz;  // angular velocity
+  ParticleArray fx, fy, fz;  // force (this step)
+  ParticleArray tx, ty, tz;  // torque (this step)
+  ParticleArray radius, inv_mass, inv_inertia;
   // Tangential spring (contact history) of each particle against the bottom and top walls.
-  std::vector<double> wb_x, wb_y, wb_z, wt_x, wt_y, wt_z;
-  std::vector<int> species;
-  std::vector<std::int64_t> id;
+  ParticleArray wb_x, wb_y, wb_z, wt_x, wt_y, wt_z;
+  StaggeredVector<int> species;
+  StaggeredVector<std::int64_t> id;
 
   // Every per-particle double array (for re-sorting and, later, migration between ranks).
-  std::array<std::vector<double>*, 24> double_arrays() {
+  std::array<ParticleArray*, 24> double_arrays() {
     return {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &radius, &inv_mass,
             &inv_inertia, &wb_x, &wb_y, &wb_z, &wt_x, &wt_y, &wt_z};
   }

@@ -47,13 +47,13 @@ struct CheckpointAccess {
 
   // Per-particle vectors held one array per component, stored as one (n, 3) dataset as before.
   template <class Ar>
-  static void rows3(Ar& ar, const std::string& name, std::array<std::vector<double>, 3>& v) {
+  static void rows3(Ar& ar, const std::string& name, std::array<ParticleArray, 3>& v) {
     std::vector<Vec3> rows(v[0].size());
     if constexpr (Ar::writing)
       for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = {v[0][r], v[1][r], v[2][r]};
     ar.array(name, rows);
     if constexpr (!Ar::writing) {
-      for (std::vector<double>& c : v) c.resize(rows.size());
+      for (ParticleArray& c : v) c.resize(rows.size());
       for (std::size_t r = 0; r < rows.size(); ++r) {
         v[0][r] = rows[r].x;
         v[1][r] = rows[r].y;
