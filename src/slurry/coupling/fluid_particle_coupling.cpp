@@ -23,18 +23,18 @@ double sphere_volume(double a) { return 4.0 / 3.0 * std::numbers::pi * a * a * a
 
 // The re-sorts below run after every neighbour build: each fills a scratch array kept from call
 // to call and swaps it in (a fresh array per call was a fresh mapping of pages for the kernel to
-// fault in and zero, every time).
-template <class T>
-void permute(std::vector<T>& v, const std::vector<std::size_t>& from, std::vector<T>& scratch) {
+// fault in and zero, every time). The arrays trade blocks with the scratch: the same blocks, each
+// still on its own line of the page (core/staggered_allocator.hpp).
+template <class T, class A>
+void permute(std::vector<T, A>& v, const std::vector<std::size_t>& from, std::vector<T, A>& scratch) {
   if (v.size() != from.size()) return;
   scratch.resize(v.size());
   for (std::size_t r = 0; r < from.size(); ++r) scratch[r] = v[from[r]];
   v.swap(scratch);
 }
 
-void permute3(std::array<std::vector<double>, 3>& v, const std::vector<std::size_t>& from,
-              std::vector<double>& scratch) {
-  for (std::vector<double>& c : v) permute(c, from, scratch);
+void permute3(std::array<ParticleArray, 3>& v, const std::vector<std::size_t>& from, ParticleArray& scratch) {
+  for (ParticleArray& c : v) permute(c, from, scratch);
 }
 
 void permute_rows(ParticleCellShares& s, const std::vector<std::size_t>& from, ParticleCellShares& scratch) {
@@ -141,7 +141,7 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
       from[r] = it->second;
     }
   }
-  std::vector<double>& sd = permute_scratch_;
+  ParticleArray& sd = permute_scratch_;
   std::vector<Vec3>& sv = permute_scratch3_;
   permute(beta_, from, sd);
   permute3(drag_sum_, from, sd);
@@ -671,7 +671,7 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
     const std::size_t r = it->second;
     leaving[r] = 1;
     const auto push3 = [&](const Vec3& v) { out.insert(out.end(), {v.x, v.y, v.z}); };
-    const auto push_soa = [&](const std::array<std::vector<double>, 3>& v) {
+    const auto push_soa = [&](const std::array<ParticleArray, 3>& v) {
       out.insert(out.end(), {v[0][r], v[1][r], v[2][r]});
     };
     out.push_back(static_cast<double>(id));
@@ -724,7 +724,7 @@ void FluidParticleCoupling::unpack(std::span<const double> in) {
     at += 3;
     return v;
   };
-  const auto get_soa = [&](std::array<std::vector<double>, 3>& v) {
+  const auto get_soa = [&](std::array<ParticleArray, 3>& v) {
     for (int d = 0; d < 3; ++d) v[d].push_back(in[at++]);
   };
   while (at < in.size()) {
