@@ -94,10 +94,9 @@ void LinePcgPressureSolver::set_coefficients(const FluidGrid& grid, const std::a
 // c = R^T A_c^+ R r (the header), one value per local layer into plane_c_. (A_c y)_K =
 // G_{K+1} - G_K with the flux G_K = B_K (y_{K-1} - y_K) up through face K, G_0 = 0 at the bottom
 // wall: G_{K+1} = sum_{m <= K} s_m, y_{K+1} = y_K - G_{K+1} / B_{K+1}.
-void LinePcgPressureSolver::plane_correction(const std::vector<double>& r) {
-  const FluidGrid& g = *grid_;
+void plane_coarse_correction(const FluidGrid& g, const std::vector<double>& r, const std::vector<double>& plane_b,
+                             std::vector<double>& s, std::vector<double>& plane_c) {
   const int nx = g.nx(), ny = g.ny(), nz = g.nz(), nzw = g.nz_whole(), k0 = g.k_offset();
-  std::vector<double>& s = plane_s_;
   std::fill(s.begin(), s.end(), 0.0);
   for (int k = 0; k < nz; ++k) {
     double sum = 0.0;
@@ -118,10 +117,14 @@ void LinePcgPressureSolver::plane_correction(const std::vector<double>& r) {
     s[static_cast<std::size_t>(K)] = y;
     y_sum += y;
     flux += sK;
-    if (K + 1 < nzw) y -= flux / plane_b_[static_cast<std::size_t>(K + 1)];
+    if (K + 1 < nzw) y -= flux / plane_b[static_cast<std::size_t>(K + 1)];
   }
   const double y_mean = y_sum / nzw;
-  for (int k = 0; k < nz; ++k) plane_c_[static_cast<std::size_t>(k)] = s[static_cast<std::size_t>(k0 + k)] - y_mean;
+  for (int k = 0; k < nz; ++k) plane_c[static_cast<std::size_t>(k)] = s[static_cast<std::size_t>(k0 + k)] - y_mean;
+}
+
+void LinePcgPressureSolver::plane_correction(const std::vector<double>& r) {
+  plane_coarse_correction(*grid_, r, plane_b_, plane_s_, plane_c_);
 }
 
 namespace {

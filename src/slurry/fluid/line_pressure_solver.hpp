@@ -44,6 +44,12 @@
 
 namespace slurry {
 
+// The coarse correction on the x-y-plane sums, c = R^T A_c^+ R r (below), one value per local
+// layer into plane_c; plane_b holds B_K of the whole grid's faces, s is scratch of nz_whole
+// values. Shared by LinePcgPressureSolver and SpectralPcgPressureSolver.
+void plane_coarse_correction(const FluidGrid& g, const std::vector<double>& r, const std::vector<double>& plane_b,
+                             std::vector<double>& s, std::vector<double>& plane_c);
+
 class LinePcgPressureSolver final : public PressureSolver {
  public:
   // plane_correction: add the coarse correction on the x-y-plane means (below), on by default.

@@ -258,34 +258,9 @@ void SpectralPcgPressureSolver::set_coefficients(const FluidGrid& grid, const st
   if (!active_) fallback_.set_coefficients(grid, c);
 }
 
-// c = R^T A_c^+ R r into plane_c_ (LinePcgPressureSolver::plane_correction, the same operations).
+// c = R^T A_c^+ R r into plane_c_ (line_pressure_solver.hpp).
 void SpectralPcgPressureSolver::plane_correction(const std::vector<double>& r) {
-  const FluidGrid& g = *grid_;
-  const int nx = g.nx(), ny = g.ny(), nz = g.nz(), nzw = g.nz_whole(), k0 = g.k_offset();
-  std::vector<double>& s = plane_s_;
-  std::fill(s.begin(), s.end(), 0.0);
-  for (int k = 0; k < nz; ++k) {
-    double sum = 0.0;
-    for (int j = 0; j < ny; ++j) {
-      const std::size_t row = g.index(0, j, k);
-      for (int i = 0; i < nx; ++i) sum += r[row + static_cast<std::size_t>(i)];
-    }
-    s[static_cast<std::size_t>(k0 + k)] = sum;
-  }
-  if (g.comm()) g.comm()->sum(s);
-  double mean = 0.0;
-  for (double v : s) mean += v;
-  mean /= nzw;
-  double flux = 0.0, y = 0.0, y_sum = 0.0;
-  for (int K = 0; K < nzw; ++K) {
-    const double sK = s[static_cast<std::size_t>(K)] - mean;
-    s[static_cast<std::size_t>(K)] = y;
-    y_sum += y;
-    flux += sK;
-    if (K + 1 < nzw) y -= flux / plane_b_[static_cast<std::size_t>(K + 1)];
-  }
-  const double y_mean = y_sum / nzw;
-  for (int k = 0; k < nz; ++k) plane_c_[static_cast<std::size_t>(k)] = s[static_cast<std::size_t>(k0 + k)] - y_mean;
+  plane_coarse_correction(*grid_, r, plane_b_, plane_s_, plane_c_);
 }
 
 double SpectralPcgPressureSolver::apply_preconditioner(const std::vector<double>& r, std::vector<double>& z) {
