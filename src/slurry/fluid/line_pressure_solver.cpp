@@ -205,15 +205,8 @@ void LinePcgPressureSolver::apply_line_operator(const std::vector<double>& x, st
 
 KrylovStats LinePcgPressureSolver::solve(const std::vector<double>& f, std::vector<double>& x, double threshold,
                                          int max_iterations) {
-  const FluidGrid& g = *grid_;
-  // CG works on the SPD (on the zero-mean subspace) operator -div(c grad): rhs = -f.
-  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { rhs_[P] = -f[P]; });
-  auto apply = [&](std::vector<double>& p, std::vector<double>& q) { apply_negative_poisson(g, *c_, p, q); };
   auto precondition = [&](const std::vector<double>& r, std::vector<double>& z) { return apply_preconditioner(r, z); };
-  KrylovStats st = preconditioned_cg_with(g, 0, g.nz(), apply, precondition, rhs_, x, threshold, max_iterations, work_);
-  remove_mean(g, x);
-  fill_cell_halo(g, x);
-  return st;
+  return solve_negative_poisson(*grid_, *c_, precondition, f, x, threshold, max_iterations, rhs_, work_);
 }
 
 }  // namespace slurry

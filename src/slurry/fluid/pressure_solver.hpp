@@ -58,4 +58,20 @@ void apply_negative_poisson(const FluidGrid& g, const std::array<std::vector<dou
 // Subtracts the global mean over the owned cells; returns the mean removed.
 double remove_mean(const FluidGrid& g, std::vector<double>& f);
 
+// One pressure solve by CG on the SPD (on the zero-mean subspace) operator -div(c grad), rhs = -f,
+// with the preconditioner `precondition(r, z)` (z = M^-1 r, returns r.z: preconditioned_cg_with);
+// the mean removed and the halo filled after. rhs and w are the caller's work arrays. The line
+// and spectral solvers' solve.
+template <class Precondition>
+KrylovStats solve_negative_poisson(const FluidGrid& g, const std::array<std::vector<double>, 3>& c,
+                                   Precondition&& precondition, const std::vector<double>& f, std::vector<double>& x,
+                                   double threshold, int max_iterations, std::vector<double>& rhs, KrylovWork& w) {
+  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { rhs[P] = -f[P]; });
+  auto apply = [&](std::vector<double>& p, std::vector<double>& q) { apply_negative_poisson(g, c, p, q); };
+  KrylovStats st = preconditioned_cg_with(g, 0, g.nz(), apply, precondition, rhs, x, threshold, max_iterations, w);
+  remove_mean(g, x);
+  fill_cell_halo(g, x);
+  return st;
+}
+
 }  // namespace slurry
