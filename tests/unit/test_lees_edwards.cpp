@@ -104,3 +104,42 @@ TEST(LeesEdwards, StressIndependentOfTheAccumulatedOffset) {
   }
   EXPECT_GT(std::abs(a.virial[kRepulsion](2, 2)), 0.0);
 }
+
+TEST(BoxWrap, GivesTheFloorFormulaForCentresInsideNearAndFarOutside) {
+  // Box::wrap skips the division and floor for a centre already in [0, L) (most of them, at every
+  // coupling of the resolved fluid); the result must be x - L floor(x / L) with the upper-edge
+  // round-off fix, bit for bit, inside, just outside, several periods out, at the edges, and
+  // through a Lees-Edwards crossing in z. A fast path that kept a centre at L or beyond, or
+  // wrapped one inside, fails it.
+  slurry::Box box;
+  box.set_size({3.7e-5, 2.9e-5, 4.1e-5});
+  box.lees_edwards = true;
+  box.le_offset = 1.3e-5;
+  box.le_velocity = 0.02;
+  auto reference = [](double v, double L) {
+    v -= L * std::floor(v / L);
+    if (v >= L) v -= L;
+    return v;
+  };
+  const double Lx = box.L.x, Ly = box.L.y;
+  const double xs[] = {0.0, 1e-9, 0.5 * Lx, Lx * (1 - 1e-16), Lx, Lx + 1e-12, 2 * Lx - 1e-9, -1e-12, -0.3 * Lx,
+                       -Lx, 5.25 * Lx, -4.5 * Lx, std::nextafter(Lx, 0.0), std::nextafter(0.0, -1.0)};
+  const double zs[] = {0.5 * box.L.z, -1e-9, box.L.z + 1e-9};
+  int checked = 0;
+  for (double x : xs)
+    for (double z : zs) {
+      const double y = x * (Ly / Lx);
+      double wx = x, wy = y, wz = z, dvx = 0;
+      box.wrap(wx, wy, wz, dvx);
+      double ex = x, ez = z, edv = 0;
+      if (z >= box.L.z) { ez -= box.L.z; ex -= box.le_offset; edv = -box.le_velocity; }
+      else if (z < 0) { ez += box.L.z; ex += box.le_offset; edv = box.le_velocity; }
+      EXPECT_EQ(wx, reference(ex, Lx)) << x << " " << z;
+      EXPECT_EQ(wy, reference(y, Ly)) << y;
+      EXPECT_EQ(wz, ez);
+      EXPECT_EQ(dvx, edv);
+      EXPECT_TRUE(wx >= 0 && wx < Lx && wy >= 0 && wy < Ly) << x << " " << y;
+      ++checked;
+    }
+  EXPECT_EQ(checked, 42);
+}

@@ -51,10 +51,16 @@ struct Box {
       if (z >= L.z) { z -= L.z; x -= le_offset; dvx = -le_velocity; }
       else if (z < 0) { z += L.z; x += le_offset; dvx = le_velocity; }
     }
-    x -= L.x * std::floor(x / L.x);
-    y -= L.y * std::floor(y / L.y);
-    if (x >= L.x) x -= L.x;  // floor round-off at the upper edge
-    if (y >= L.y) y -= L.y;
+    // Most centres are inside already (wrap runs at every coupling of the resolved fluid): the
+    // division and floor only for the others (for a centre in [0, L) they would subtract 0).
+    if (!(x >= 0 && x < L.x)) {
+      x -= L.x * std::floor(x / L.x);
+      if (x >= L.x) x -= L.x;  // floor round-off at the upper edge
+    }
+    if (!(y >= 0 && y < L.y)) {
+      y -= L.y * std::floor(y / L.y);
+      if (y >= L.y) y -= L.y;
+    }
   }
 };
 
