@@ -171,7 +171,8 @@ class FluidParticleCoupling : public ParticleRider {
   std::vector<char> holds_solid_;      // to_fluid's work: the cells this rank's particles touch
   // to_fluid's work: the radii beta_c(a) is tabulated for (the first kTabulatedRadii met, kept
   // from call to call: a table entry gives the bits of the direct evaluation, so which radii are
-  // in it changes no result) and each row's slot in that table (kNoSlot: evaluated directly).
+  // in it changes no result) and each row's slot in that table (kNoSlot: evaluated directly;
+  // kNewSlot, during the pass only: a radius the table does not hold yet, added after the pass).
   static constexpr int kTabulatedRadii = 4;
   static constexpr std::uint8_t kNoSlot = 0xff, kNewSlot = 0xfe;
   std::array<double, kTabulatedRadii> radii_{};
