@@ -33,6 +33,20 @@ Coefficients random_coefficients(const FluidGrid& g, std::mt19937& rng, double l
   return c;
 }
 
+// random_coefficients in [0.2, 1) on a 4 x 4 x 8 grid with the x and y faces of column (1, 2)
+// closed, and every face of cell (3, 3, 4) (its high x and y faces are the periodic faces 0).
+Coefficients closed_column_coefficients(const FluidGrid& g, std::mt19937& rng) {
+  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
+  for (int k = 0; k < g.nz(); ++k) {
+    c[0][g.index(1, 2, k)] = c[0][g.index(2, 2, k)] = 0.0;
+    c[1][g.index(1, 2, k)] = c[1][g.index(1, 3, k)] = 0.0;
+  }
+  c[0][g.index(3, 3, 4)] = c[0][g.index(0, 3, 4)] = c[1][g.index(3, 3, 4)] = c[1][g.index(3, 0, 4)] = 0.0;
+  c[2][g.index(3, 3, 4)] = c[2][g.index(3, 3, 5)] = 0.0;
+  for (int d = 0; d < 3; ++d) g.fill_xy_halo(c[d]);
+  return c;
+}
+
 std::vector<double> random_rhs(const FluidGrid& g, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<double> f = g.make_field(0.0);
@@ -171,16 +185,7 @@ TEST(PressureLinePcg, PreconditionerInvertsTheLineOperator) {
 TEST(PressureLinePcg, ColumnCutOffInXAndYStaysNonsingular) {
   const FluidGrid g({1.0, 1.0, 1.0}, {4, 4, 8});
   std::mt19937 rng(23);
-  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
-  // Close the x and y faces of column (1, 2), and every face of cell (3, 3, 4) (its high x and
-  // y faces are the periodic faces 0).
-  for (int k = 0; k < g.nz(); ++k) {
-    c[0][g.index(1, 2, k)] = c[0][g.index(2, 2, k)] = 0.0;
-    c[1][g.index(1, 2, k)] = c[1][g.index(1, 3, k)] = 0.0;
-  }
-  c[0][g.index(3, 3, 4)] = c[0][g.index(0, 3, 4)] = c[1][g.index(3, 3, 4)] = c[1][g.index(3, 0, 4)] = 0.0;
-  c[2][g.index(3, 3, 4)] = c[2][g.index(3, 3, 5)] = 0.0;
-  for (int d = 0; d < 3; ++d) g.fill_xy_halo(c[d]);
+  Coefficients c = closed_column_coefficients(g, rng);
   LinePcgPressureSolver line(false);
   line.set_coefficients(g, c);
   std::vector<double> r = random_rhs(g, rng), Mr = g.make_field(0.0), back = g.make_field(0.0);
@@ -364,14 +369,7 @@ TEST(PressureSpectralPcg, FallsBackToTheLineSolver) {
 TEST(PressureSpectralPcg, ColumnCutOffInXAndYConverges) {
   const FluidGrid g({1.0, 1.0, 1.0}, {4, 4, 8});
   std::mt19937 rng(23);
-  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
-  for (int k = 0; k < g.nz(); ++k) {
-    c[0][g.index(1, 2, k)] = c[0][g.index(2, 2, k)] = 0.0;
-    c[1][g.index(1, 2, k)] = c[1][g.index(1, 3, k)] = 0.0;
-  }
-  c[0][g.index(3, 3, 4)] = c[0][g.index(0, 3, 4)] = c[1][g.index(3, 3, 4)] = c[1][g.index(3, 0, 4)] = 0.0;
-  c[2][g.index(3, 3, 4)] = c[2][g.index(3, 3, 5)] = 0.0;
-  for (int d = 0; d < 3; ++d) g.fill_xy_halo(c[d]);
+  Coefficients c = closed_column_coefficients(g, rng);
   std::vector<double> f = random_rhs(g, rng);
   const auto part = [&](int i, int j, int k) { return i == 1 && j == 2 ? 1 : (i == 3 && j == 3 && k == 4 ? 2 : 0); };
   double sum[3] = {0, 0, 0}, count[3] = {0, 0, 0};

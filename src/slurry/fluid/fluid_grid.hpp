@@ -117,21 +117,16 @@ class FluidGrid {
   // One thread gives the same operations in the same order either way (the same bits).
   template <class Fn>
   void for_each(int k_begin, int k_end, Fn&& fn) const {
-    const int nxl = n_[0], nyl = n_[1];
+    const int nyl = n_[1];
+    auto row = [&](int j, int k) { for_row(j, k, [&](int i, std::size_t idx) { fn(i, j, k, idx); }); };
     if (!parallel_) {
       for (int k = k_begin; k < k_end; ++k)
-        for (int j = 0; j < nyl; ++j) {
-          std::size_t idx = index(0, j, k);
-          for (int i = 0; i < nxl; ++i, ++idx) fn(i, j, k, idx);
-        }
+        for (int j = 0; j < nyl; ++j) row(j, k);
       return;
     }
 #pragma omp parallel for collapse(2) schedule(static)
     for (int k = k_begin; k < k_end; ++k)
-      for (int j = 0; j < nyl; ++j) {
-        std::size_t idx = index(0, j, k);
-        for (int i = 0; i < nxl; ++i, ++idx) fn(i, j, k, idx);
-      }
+      for (int j = 0; j < nyl; ++j) row(j, k);
   }
 
   // fn(k) for the layers k in [k_begin, k_end): on the OpenMP threads where parallel(), else a
@@ -147,52 +142,51 @@ class FluidGrid {
   }
 
   // Global sum / maximum of fn(i, j, k, idx) over owned i, j and k in [k_begin, k_end): a brick
-  // reduces over the ranks (collective: every brick calls it, with its own range).
+  // reduces over the ranks (collective: every brick calls it, with its own range). Each thread
+  // adds its rows' terms in row order into its own partial (the reduction's).
   template <class Fn>
   double sum(int k_begin, int k_end, Fn&& fn) const {
-    const int nxl = n_[0], nyl = n_[1];
+    const int nyl = n_[1];
     double s = 0.0;
+    auto row = [&](int j, int k, double& acc) {
+      for_row(j, k, [&](int i, std::size_t idx) { acc += fn(i, j, k, idx); });
+    };
     if (!parallel_) {
       for (int k = k_begin; k < k_end; ++k)
-        for (int j = 0; j < nyl; ++j) {
-          std::size_t idx = index(0, j, k);
-          for (int i = 0; i < nxl; ++i, ++idx) s += fn(i, j, k, idx);
-        }
+        for (int j = 0; j < nyl; ++j) row(j, k, s);
       return global_sum(s);
     }
 #pragma omp parallel for collapse(2) schedule(static) reduction(+ : s)
     for (int k = k_begin; k < k_end; ++k)
-      for (int j = 0; j < nyl; ++j) {
-        std::size_t idx = index(0, j, k);
-        for (int i = 0; i < nxl; ++i, ++idx) s += fn(i, j, k, idx);
-      }
+      for (int j = 0; j < nyl; ++j) row(j, k, s);
     return global_sum(s);
   }
   template <class Fn>
   double max(int k_begin, int k_end, Fn&& fn) const {
-    const int nxl = n_[0], nyl = n_[1];
+    const int nyl = n_[1];
     double m = -std::numeric_limits<double>::infinity();
+    auto row = [&](int j, int k, double& acc) {
+      for_row(j, k, [&](int i, std::size_t idx) {
+        const double v = fn(i, j, k, idx);
+        if (v > acc) acc = v;
+      });
+    };
     if (!parallel_) {
       for (int k = k_begin; k < k_end; ++k)
-        for (int j = 0; j < nyl; ++j) {
-          std::size_t idx = index(0, j, k);
-          for (int i = 0; i < nxl; ++i, ++idx) {
-            const double v = fn(i, j, k, idx);
-            if (v > m) m = v;
-          }
-        }
+        for (int j = 0; j < nyl; ++j) row(j, k, m);
       return global_max(m);
     }
 #pragma omp parallel for collapse(2) schedule(static) reduction(max : m)
     for (int k = k_begin; k < k_end; ++k)
-      for (int j = 0; j < nyl; ++j) {
-        std::size_t idx = index(0, j, k);
-        for (int i = 0; i < nxl; ++i, ++idx) {
-          const double v = fn(i, j, k, idx);
-          if (v > m) m = v;
-        }
-      }
+      for (int j = 0; j < nyl; ++j) row(j, k, m);
     return global_max(m);
+  }
+
+  // body(i, idx) along the owned row (j, k): the loops above share it.
+  template <class Body>
+  void for_row(int j, int k, Body&& body) const {
+    std::size_t idx = index(0, j, k);
+    for (int i = 0; i < n_[0]; ++i, ++idx) body(i, idx);
   }
 
  private:
