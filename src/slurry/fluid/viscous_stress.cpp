@@ -74,19 +74,29 @@ void stress_divergence_run(const StressRun& a, double* __restrict out, std::size
     const std::size_t b = i - sd;
     const double tm = 2.0 * (eta * (vd[b + sd] - vd[b]) + ex[b] * (ud[b + sd] - ud[b])) / hd;
     double div = (tp - tm) / hd;
-    // Shear stress tau_de on the +e edge of the d-face Q, at Q = i and Q = i - se, for e = e1, e2.
-    auto edge_term = [&](std::size_t se, double he, const double* __restrict ve, const double* __restrict ue) {
-      const std::size_t q = i, m = i - se;
-      const double gvp = (vd[q + se] - vd[q]) / he + (ve[q + se] - ve[q + se - sd]) / hd;
-      const double gup = (ud[q + se] - ud[q]) / he + (ue[q + se] - ue[q + se - sd]) / hd;
-      const double sp = eta * gvp + 0.25 * (ex[q] + ex[q - sd] + ex[q + se] + ex[q - sd + se]) * gup;
-      const double gvm = (vd[m + se] - vd[m]) / he + (ve[m + se] - ve[m + se - sd]) / hd;
-      const double gum = (ud[m + se] - ud[m]) / he + (ue[m + se] - ue[m + se - sd]) / hd;
-      const double sm = eta * gvm + 0.25 * (ex[m] + ex[m - sd] + ex[m + se] + ex[m - sd + se]) * gum;
-      return (sp - sm) / he;
-    };
-    div += edge_term(se1, he1, ve1, ue1);
-    div += edge_term(se2, he2, ve2, ue2);
+    // Shear stress tau_de on the +e edge of the d-face Q, at Q = i and Q = i - se; the two
+    // directions e written out (one lambda for both made the fluid step ~10% slower: bench
+    // cfd-dem-table1, fluid 0.078 -> 0.086 s, session 10).
+    {
+      const std::size_t q = i, m = i - se1;
+      const double gvp = (vd[q + se1] - vd[q]) / he1 + (ve1[q + se1] - ve1[q + se1 - sd]) / hd;
+      const double gup = (ud[q + se1] - ud[q]) / he1 + (ue1[q + se1] - ue1[q + se1 - sd]) / hd;
+      const double sp = eta * gvp + 0.25 * (ex[q] + ex[q - sd] + ex[q + se1] + ex[q - sd + se1]) * gup;
+      const double gvm = (vd[m + se1] - vd[m]) / he1 + (ve1[m + se1] - ve1[m + se1 - sd]) / hd;
+      const double gum = (ud[m + se1] - ud[m]) / he1 + (ue1[m + se1] - ue1[m + se1 - sd]) / hd;
+      const double sm = eta * gvm + 0.25 * (ex[m] + ex[m - sd] + ex[m + se1] + ex[m - sd + se1]) * gum;
+      div += (sp - sm) / he1;
+    }
+    {
+      const std::size_t q = i, m = i - se2;
+      const double gvp = (vd[q + se2] - vd[q]) / he2 + (ve2[q + se2] - ve2[q + se2 - sd]) / hd;
+      const double gup = (ud[q + se2] - ud[q]) / he2 + (ue2[q + se2] - ue2[q + se2 - sd]) / hd;
+      const double sp = eta * gvp + 0.25 * (ex[q] + ex[q - sd] + ex[q + se2] + ex[q - sd + se2]) * gup;
+      const double gvm = (vd[m + se2] - vd[m]) / he2 + (ve2[m + se2] - ve2[m + se2 - sd]) / hd;
+      const double gum = (ud[m + se2] - ud[m]) / he2 + (ue2[m + se2] - ue2[m + se2 - sd]) / hd;
+      const double sm = eta * gvm + 0.25 * (ex[m] + ex[m - sd] + ex[m + se2] + ex[m - sd + se2]) * gum;
+      div += (sp - sm) / he2;
+    }
     out[i] = div;
   }
 }
