@@ -21,6 +21,7 @@ option(SLURRY_MPI "Build with MPI when it is found (OpenMPI: Debian's libopenmpi
 add_compile_options(-fno-math-errno)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
@@ -82,6 +83,10 @@ target_link_libraries(slurry PRIVATE slurry_lib slurry_warnings)
 # everything so that it keeps compiling; run build/default/pressure_solve.
 add_executable(pressure_solve bench/pressure_solve.cpp)
 target_link_libraries(pressure_solve PRIVATE slurry_lib slurry_warnings)
+# Are the CPUs equally fast right now? Run before quoting 2-thread speed-ups (docs/performance.md,
+# "The two vCPUs"): build/default/vcpu_probe.
+add_executable(vcpu_probe bench/vcpu_probe.cpp)
+target_link_libraries(vcpu_probe PRIVATE slurry_warnings Threads::Threads)
 set_target_properties(slurry PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(SLURRY_TESTS)
