@@ -1,6 +1,7 @@
 // Unit tests of the fluid-particle coupling (src/slurry/coupling): void fraction by the divided
 // approach, the momentum exchange, buoyancy, fluid rotation. Milliseconds each.
 #include <gtest/gtest.h>
+#include <limits>
 
 #include <omp.h>
 
@@ -179,11 +180,28 @@ TEST(DividedVoidFraction, TotalSolidVolumeIsConserved) {
   for (std::size_t r = 0; r < p.size(); ++r) {
     double w = 0;
     for (const CellShare& c : s.of(r)) {
-      w += c.fraction;
-      EXPECT_NEAR(c.fraction * 29.0, std::round(c.fraction * 29.0), 1e-12);
+      w += c.fraction();
+      EXPECT_NEAR(c.fraction() * 29.0, std::round(c.fraction() * 29.0), 1e-12);
     }
     EXPECT_NEAR(w, 1.0, 1e-14);
   }
+}
+
+// A share keeps its fraction as a count of points (8 bytes instead of 16): the fraction it gives
+// must be the bits of points / 29, and reading a fraction back (checkpoints) must give the count
+// for those bits only.
+TEST(DividedVoidFraction, ShareFractionIsPointsOverTwentyNineAndReadsBack) {
+  for (int k = 0; k <= kDividedPoints; ++k) {
+    const double f = static_cast<double>(k) / kDividedPoints;
+    const CellShare s{7u, static_cast<std::uint32_t>(k)};
+    EXPECT_EQ(s.fraction(), f) << k;
+    EXPECT_EQ(divided_points_of(f), k == 0 ? -1 : k) << k;
+  }
+  EXPECT_EQ(CellShare({0u, 29u}).fraction(), 1.0);
+  for (double bad : {0.0, -1.0 / 29, 1.0 / 3, 0.5, 30.0 / 29, std::nextafter(2.0 / 29, 1.0),
+                     std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()})
+    EXPECT_EQ(divided_points_of(bad), -1) << bad;
+  EXPECT_EQ(sizeof(CellShare), 8u);
 }
 
 TEST(DividedVoidFraction, ParticleDeepInsideACellGivesItAllItsVolume) {
@@ -279,7 +297,7 @@ TEST(DividedVoidFraction, SharesEqualPointByPointBinning) {
     ASSERT_EQ(fast.size(), cells.size()) << t;
     for (std::size_t m = 0; m < cells.size(); ++m) {
       EXPECT_EQ(fast[m].cell, cells[m]) << t;
-      EXPECT_EQ(fast[m].fraction, static_cast<double>(counts[m]) / kDividedPoints) << t;
+      EXPECT_EQ(fast[m].fraction(), static_cast<double>(counts[m]) / kDividedPoints) << t;
     }
     ++checked;
   }
@@ -513,7 +531,7 @@ TEST(DividedVoidFraction, SlackPerAxisKeepsTheSharesAndTheFusedCallGivesItExactl
   auto same = [](const std::vector<CellShare>& a, const std::vector<CellShare>& b) {
     if (a.size() != b.size()) return false;
     for (std::size_t m = 0; m < a.size(); ++m)
-      if (a[m].cell != b[m].cell || a[m].fraction != b[m].fraction) return false;
+      if (a[m].cell != b[m].cell || a[m].points != b[m].points) return false;
     return true;
   };
   int positive = 0, moves = 0;
@@ -592,7 +610,7 @@ TEST(CouplingExchange, SharesKeptBetweenCouplingsEqualRecomputedShares) {
     ASSERT_EQ(c.shares().offset, fresh.offset) << k;
     for (std::size_t m = 0; m < fresh.share.size(); ++m) {
       ASSERT_EQ(c.shares().share[m].cell, fresh.share[m].cell) << k;
-      ASSERT_EQ(c.shares().share[m].fraction, fresh.share[m].fraction) << k;
+      ASSERT_EQ(c.shares().share[m].points, fresh.share[m].points) << k;
     }
   }
 }
@@ -849,7 +867,7 @@ TEST(CouplingExchange, BetaPerParticleIsTheDirectSumWhateverRadiiComeAndGo) {
         const int k = static_cast<int>(s.cell / static_cast<std::uint32_t>(g.nx() * g.ny()));
         ASSERT_EQ(g.packed_index(i, j, k), s.cell);
         const double slip = norm(fluid.cell_velocity(i, j, k) - u_p[s.cell]);
-        b += s.fraction * di_felice_beta(p.radius[r], slip, eps[s.cell], fluid.params().density, fluid.params().viscosity);
+        b += s.fraction() * di_felice_beta(p.radius[r], slip, eps[s.cell], fluid.params().density, fluid.params().viscosity);
       }
       if (b != beta[r]) ++wrong;
     }

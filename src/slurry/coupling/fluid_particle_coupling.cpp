@@ -240,12 +240,12 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
           const Vec3 u = p.velocity(r);
           auto add_drag = [&](const CellShare& c) {
             double* s = ch.at(c.cell, kW);
-            s[0] += c.fraction * f.x;
-            s[1] += c.fraction * f.y;
-            s[2] += c.fraction * f.z;
+            s[0] += c.fraction() * f.x;
+            s[1] += c.fraction() * f.y;
+            s[2] += c.fraction() * f.z;
           };
           auto add_solid = [&](const CellShare& c) {
-            const double w = c.fraction * vp;
+            const double w = c.fraction() * vp;
             double* s = ch.at(c.cell, kW);
             s[3] += w;  // as solid_volume_per_cell
             s[4] += w * u.x;  // Eq. (21)'s numerator
@@ -395,7 +395,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
         double b = 0.0;
         for (const CellShare& s : shares_.of(r)) {
           const double bcell = tab ? tab[s.cell] : di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
-          const double bc = s.fraction * bcell;
+          const double bc = s.fraction() * bcell;
           b += bc;
           *ch.at(s.cell, 1) += bc;
         }
@@ -412,7 +412,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
     for (std::size_t r = 0; r < n; ++r) {
       const Vec3 f = beta_[r] * (fluid.velocity_at(p.position(r)) - p.velocity(r));
       particle_total += f;
-      for (const CellShare& s : shares_.of(r)) drag_sum_cell_[s.cell] += s.fraction * f;
+      for (const CellShare& s : shares_.of(r)) drag_sum_cell_[s.cell] += s.fraction() * f;
     }
   }
   if (distributed) {  // n beta, the drag handed over and its total: every rank's particles
@@ -531,7 +531,7 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
     const std::size_t r0 = q * kBlock, r1 = std::min(n, r0 + kBlock);
     for (std::size_t r = r0; r < r1; ++r) {
       Vec3 d{};
-      for (const CellShare& s : shares_.of(r)) d += s.fraction * div_stress_[s.cell];
+      for (const CellShare& s : shares_.of(r)) d += s.fraction() * div_stress_[s.cell];
       const Vec3 fb = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
       buoyancy_[0][r] = fb.x;
       buoyancy_[1][r] = fb.y;
@@ -645,7 +645,7 @@ double FluidParticleCoupling::exchange_residual() const {
 }
 
 // A row: id, beta, drag sum (3), buoyancy (3), fluid rotation (3), fluid velocity (3), share
-// position (3), radius, slack (3), number of shares, then (cell, fraction) per share.
+// position (3), radius, slack (3), number of shares, then (cell, points) per share.
 void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) {
   const std::size_t n = ids_.size();
   if (ids.empty() || n == 0) return;  // before the first to_fluid nothing is held per particle
@@ -685,7 +685,7 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
     push3(share_slack_[r]);
     const auto sh = shares_.of(r);
     out.push_back(static_cast<double>(sh.size()));
-    for (const CellShare& c : sh) out.insert(out.end(), {static_cast<double>(c.cell), c.fraction});
+    for (const CellShare& c : sh) out.insert(out.end(), {static_cast<double>(c.cell), static_cast<double>(c.points)});
   }
   // Compact the rows that stay.
   std::size_t w = 0;
@@ -739,7 +739,7 @@ void FluidParticleCoupling::unpack(std::span<const double> in) {
     share_slack_.push_back(get3());
     const auto k = static_cast<std::size_t>(in[at++]);
     for (std::size_t q = 0; q < k; ++q, at += 2)
-      shares_.share.push_back({static_cast<std::uint32_t>(in[at]), in[at + 1]});
+      shares_.share.push_back({static_cast<std::uint32_t>(in[at]), static_cast<std::uint32_t>(in[at + 1])});
     shares_.offset.push_back(shares_.share.size());
   }
 }

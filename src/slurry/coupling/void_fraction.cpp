@@ -107,7 +107,7 @@ void divided_shares_generic(const FluidGrid& g, const Vec3& x, double radius, st
     ++counts[m];
   }
   for (int m = 0; m < distinct; ++m)
-    out.push_back({cells[m], static_cast<double>(counts[m]) / kDividedPoints});
+    out.push_back({cells[m], static_cast<std::uint32_t>(counts[m])});
 }
 
 }  // namespace
@@ -219,7 +219,7 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
   }
   if (slack) *slack = finish_slack(g, x, axis_min);
   if (one_cell) {
-    out.push_back({static_cast<std::uint32_t>(g.packed_index(cell_of[0][0], cell_of[1][0], cell_of[2][0])), 1.0});
+    out.push_back({static_cast<std::uint32_t>(g.packed_index(cell_of[0][0], cell_of[1][0], cell_of[2][0])), static_cast<std::uint32_t>(kDividedPoints)});
     return;
   }
   // Count points per cell in order of first appearance (the fractions are multiples of 1/29).
@@ -240,7 +240,7 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
     ++counts[slot[code]];
   }
   for (int m = 0; m < distinct; ++m)
-    out.push_back({cells[m], static_cast<double>(counts[m]) / kDividedPoints});
+    out.push_back({cells[m], static_cast<std::uint32_t>(counts[m])});
 }
 }  // namespace
 
@@ -277,7 +277,7 @@ void solid_volume_per_cell(const ParticleCellShares& shares, std::span<const dou
   for (std::size_t r = 0; r < shares.particles(); ++r) {
     const double a = radius[r];
     const double vp = 4.0 / 3.0 * std::numbers::pi * a * a * a;
-    for (const CellShare& s : shares.of(r)) solid_volume[s.cell] += s.fraction * vp;
+    for (const CellShare& s : shares.of(r)) solid_volume[s.cell] += s.fraction() * vp;
   }
 }
 

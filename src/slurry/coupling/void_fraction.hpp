@@ -39,12 +39,32 @@ std::array<Vec3, kDividedPoints> divided_points(double radius);
 // periodically; z must lie in [0, Lz] (z = Lz belongs to the top cell).
 std::size_t containing_cell(const FluidGrid& g, const Vec3& x);
 
+// points / 29 for points = 0..29: the fraction of a particle's volume that `points` of its 29
+// points carry (the same bits as static_cast<double>(points) / kDividedPoints).
+inline constexpr std::array<double, kDividedPoints + 1> kDividedFraction = [] {
+  std::array<double, kDividedPoints + 1> f{};
+  for (int k = 0; k <= kDividedPoints; ++k) f[static_cast<std::size_t>(k)] = static_cast<double>(k) / kDividedPoints;
+  return f;
+}();
+
 // The cells of one particle and the fraction of its volume in each (fractions sum to 1; at most
-// 29 distinct cells, typically 1-8).
+// 29 distinct cells, typically 1-8). The fraction is kept as the number of the 29 points in the
+// cell: 8 bytes a share instead of 16 (every coupling streams the shares several times: the rows'
+// pass, the beta pass, the buoyancy; docs/performance.md, "(d) session 11").
 struct CellShare {
-  std::uint32_t cell;  // packed index
-  double fraction;     // of the particle's volume, a multiple of 1/29
+  std::uint32_t cell;    // packed index
+  std::uint32_t points;  // how many of the 29 points lie in the cell, 1..29
+  double fraction() const { return kDividedFraction[points]; }  // of the particle's volume
 };
+
+// The points of a fraction read back (checkpoints, ranks' rows): it must be a multiple of 1/29
+// as kDividedFraction gives it; returns -1 otherwise.
+inline int divided_points_of(double fraction) {
+  const double k = fraction * kDividedPoints;
+  if (!(k >= 0.5 && k < kDividedPoints + 0.5)) return -1;
+  const int points = static_cast<int>(k + 0.5);
+  return kDividedFraction[static_cast<std::size_t>(points)] == fraction ? points : -1;
+}
 
 // Appends the shares of a particle at x (radius R) to out (duplicates merged). The centre is
 // clamped into [0, Lz] for locating its cell (a centre beyond a wall is an error elsewhere).

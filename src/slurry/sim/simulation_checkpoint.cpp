@@ -155,7 +155,7 @@ struct CheckpointAccess {
     std::vector<double> fraction(s.share.size());
     for (std::size_t k = 0; k < s.share.size(); ++k) {
       cell[k] = s.share[k].cell;
-      fraction[k] = s.share[k].fraction;
+      fraction[k] = s.share[k].fraction();  // the file keeps the fraction (a multiple of 1/29)
     }
     ar.array("cell", cell);
     ar.array("fraction", fraction);
@@ -163,7 +163,13 @@ struct CheckpointAccess {
       if (cell.size() != fraction.size() || (!s.offset.empty() && s.offset.back() != cell.size()))
         throw Hdf5Error(fmt::format("{}: the cell shares do not fit together", ar.current_group()));
       s.share.resize(cell.size());
-      for (std::size_t k = 0; k < cell.size(); ++k) s.share[k] = {cell[k], fraction[k]};
+      for (std::size_t k = 0; k < cell.size(); ++k) {
+        const int points = divided_points_of(fraction[k]);
+        if (points < 1)
+          throw Hdf5Error(fmt::format("{}: cell share fraction[{}] = {:.17g}: a multiple of 1/{} in (0, 1] expected",
+                                      ar.current_group(), k, fraction[k], kDividedPoints));
+        s.share[k] = {cell[k], static_cast<std::uint32_t>(points)};
+      }
     }
   }
 
