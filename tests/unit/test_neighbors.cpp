@@ -89,36 +89,51 @@ TEST(NeighborList, CompleteAgainstBruteForce) {
   }
 }
 
+// Both ways of putting the histories back (NeighborBuilder::reattach_by_row for one rank with
+// dense ids, the search through the kept pairs otherwise): every pair listed again gets its own
+// history, the pairs no longer touching none, whether the ids are dense or sparse.
 TEST(NeighborList, HistoryFollowsThePairAcrossRebuilds) {
-  Box box;
-  box.set_size({60e-6, 60e-6, 60e-6});
-  ParticleSet p = random_particles(200, box, 3);
-  NeighborBuilder b;
-  b.configure(box, 10.5e-6, 0.5e-6);
-  NeighborList l;
-  l.skin = 0.5e-6;
-  std::vector<std::uint32_t> order;
-  std::vector<double> cut2{11e-6 * 11e-6};
-  b.build(p, l, box, cut2, 1, order);
-  // Mark every listed pair with a history derived from its ids.
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (auto k = l.first[i]; k < l.first[i + 1]; ++k) {
-      l.shear_x[k] = static_cast<double>(p.id[i]);
-      l.shear_y[k] = static_cast<double>(p.id[l.partner[k]]);
-      l.shear_z[k] = 1.0;
-      l.touching[k] = 1;
-    }
-  // Shuffle storage order (as a rebuild after motion would), then rebuild.
-  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = std::fmod(p.x[i] + 1e-9 * static_cast<double>(i % 7), box.L.x);
-  b.build(p, l, box, cut2, 1, order);
-  std::size_t checked = 0;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (auto k = l.first[i]; k < l.first[i + 1]; ++k) {
-      EXPECT_EQ(l.shear_x[k], static_cast<double>(p.id[i]));
-      EXPECT_EQ(l.shear_y[k], static_cast<double>(p.id[l.partner[k]]));
-      ++checked;
-    }
-  EXPECT_GT(checked, 50u);
+  for (const std::int64_t id_step : {1, 1000}) {  // dense ids: the table; sparse: the search
+    Box box;
+    box.set_size({60e-6, 60e-6, 60e-6});
+    ParticleSet p = random_particles(200, box, 3);
+    for (std::size_t i = 0; i < p.size(); ++i) p.id[i] = 5 + id_step * p.id[i];
+    NeighborBuilder b;
+    b.configure(box, 10.5e-6, 0.5e-6);
+    NeighborList l;
+    l.skin = 0.5e-6;
+    std::vector<std::uint32_t> order;
+    std::vector<double> cut2{11e-6 * 11e-6};
+    b.build(p, l, box, cut2, 1, order);
+    // Mark every other listed pair with a history derived from its ids; the others not touching.
+    std::size_t marked = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (auto k = l.first[i]; k < l.first[i + 1]; ++k) {
+        const bool touching = (p.id[i] + p.id[l.partner[k]]) % 2 == 0;
+        l.shear_x[k] = touching ? static_cast<double>(p.id[i]) : 0.0;
+        l.shear_y[k] = touching ? static_cast<double>(p.id[l.partner[k]]) : 0.0;
+        l.shear_z[k] = touching ? 1.0 : 0.0;
+        l.touching[k] = touching ? 1 : 0;
+        marked += touching;
+      }
+    // Shuffle storage order (as a rebuild after motion would), then rebuild.
+    for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = std::fmod(p.x[i] + 1e-9 * static_cast<double>(i % 7), box.L.x);
+    b.build(p, l, box, cut2, 1, order);
+    std::size_t checked = 0, touching_again = 0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (auto k = l.first[i]; k < l.first[i + 1]; ++k) {
+        const bool touching = (p.id[i] + p.id[l.partner[k]]) % 2 == 0;
+        EXPECT_EQ(l.touching[k], touching ? 1 : 0) << id_step;
+        EXPECT_EQ(l.shear_x[k], touching ? static_cast<double>(p.id[i]) : 0.0) << id_step;
+        EXPECT_EQ(l.shear_y[k], touching ? static_cast<double>(p.id[l.partner[k]]) : 0.0) << id_step;
+        EXPECT_EQ(l.shear_z[k], touching ? 1.0 : 0.0) << id_step;
+        ++checked;
+        touching_again += touching;
+      }
+    EXPECT_GT(checked, 50u);
+    EXPECT_EQ(touching_again, marked) << id_step;
+    EXPECT_GT(marked, 20u);
+  }
 }
 
 // The rebuild test in the frame streaming with the imposed shear (needs_rebuild_streaming, with

@@ -173,6 +173,48 @@ void NeighborBuilder::sort_by_cell(ParticleSet& p, const Box& box, std::vector<s
   permute(p.id, order, scratch_id_);
 }
 
+// 4, from the kept pairs' side (one rank, ids dense enough for a table): a kept pair (lower id,
+// higher id) can only be listed in the row of its lower id, so a table from id to row and a scan of
+// that row's few partners find it. The same pairs get the same histories as the search below (a
+// binary search in the kept pairs for every listed pair: about 15 probes each, a third of a rebuild
+// of the Table I cell; docs/performance.md, "(d) session 11"). With ghosts an id may have two rows
+// (a periodic image on the same rank): the search then. Returns false where it does not apply.
+bool NeighborBuilder::reattach_by_row(const ParticleSet& p, NeighborList& list) {
+  const std::size_t n = p.size();
+  if (p.ghosts != 0 || n == 0) return false;
+  std::int64_t lo = p.id[0], hi = p.id[0];
+  for (std::size_t i = 0; i < n; ++i) {
+    lo = std::min(lo, p.id[i]);
+    hi = std::max(hi, p.id[i]);
+  }
+  if (lo < 0 || hi >= static_cast<std::int64_t>(2 * n + 64)) return false;
+  constexpr std::uint32_t kNoRow = ~std::uint32_t{0};
+  row_of_id_.assign(static_cast<std::size_t>(hi) + 1, kNoRow);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint32_t& row = row_of_id_[static_cast<std::size_t>(p.id[i])];
+    if (row != kNoRow) return false;  // an id twice: the search, as for ghosts
+    row = static_cast<std::uint32_t>(i);
+  }
+  const std::size_t m = kept_.size();
+  const std::int64_t ids = hi + 1;
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+  for (std::size_t q = 0; q < m; ++q) {
+    const PairHistory& h = kept_[q];
+    if (h.lo < 0 || h.lo >= ids) continue;  // a particle gone since (none on one rank, but cheap)
+    const std::uint32_t i = row_of_id_[static_cast<std::size_t>(h.lo)];
+    if (i == kNoRow) continue;
+    for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k)
+      if (p.id[list.partner[k]] == h.hi) {  // at most once: a row lists a partner once
+        list.shear_x[k] = h.sx;
+        list.shear_y[k] = h.sy;
+        list.shear_z[k] = h.sz;
+        list.touching[k] = 1;
+        break;
+      }
+  }
+  return true;
+}
+
 // 3. Pairs within a_r + a_s + reach + skin, listed under the lower id; pairs of two ghosts are
 //    left to the ranks that own them.
 void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const Box& box,
@@ -248,7 +290,7 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
   list.shear_z.assign(np, 0.0);
   list.touching.assign(np, 0);
   list.reach2.clear();  // the pair pass refills it for the new pairs
-  if (!kept_.empty()) {
+  if (!kept_.empty() && !reattach_by_row(p, list)) {
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i)
       for (std::uint32_t k = list.first[i]; k < list.first[i + 1]; ++k) {

@@ -117,6 +117,8 @@ class NeighborBuilder {
   std::vector<std::vector<int>> stencil_;  // unique neighbour cells of each cell
   // Scratch for history carry-over (kept between builds: no allocation once warm).
   std::vector<PairHistory> kept_;
+  std::vector<std::uint32_t> row_of_id_;  // reattach_by_row's table from id to row
+  bool reattach_by_row(const ParticleSet& p, NeighborList& list);
   std::vector<ParticleArray> scratch_;                   // one per thread of sort_by_cell's team (swapped in)
   std::vector<std::vector<std::uint32_t>> block_partners_;  // list_pairs' rows, one block per thread
   StaggeredVector<std::int64_t> scratch_id_;
