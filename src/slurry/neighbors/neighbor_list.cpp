@@ -177,7 +177,7 @@ void NeighborBuilder::sort_by_cell(ParticleSet& p, const Box& box, std::vector<s
 // higher id) can only be listed in the row of its lower id, so a table from id to row and a scan of
 // that row's few partners find it. The same pairs get the same histories as the search below (a
 // binary search in the kept pairs for every listed pair: about 15 probes each, a third of a rebuild
-// of the Table I cell; docs/performance.md, "(d) session 11"). With ghosts an id may have two rows
+// of the Table I cell; docs/performance.md, "Session 11: the neighbour build"). With ghosts an id may have two rows
 // (a periodic image on the same rank): the search then. Returns false where it does not apply.
 bool NeighborBuilder::reattach_by_row(const ParticleSet& p, NeighborList& list) {
   const std::size_t n = p.size();
@@ -243,40 +243,50 @@ void NeighborBuilder::list_pairs(const ParticleSet& p, NeighborList& list, const
   // loop of before issue 8.
   const std::size_t blocks = n >= kParallelThreshold ? static_cast<std::size_t>(std::max(1, omp_get_max_threads())) : 1;
   if (block_partners_.size() < blocks) block_partners_.resize(blocks);
+  if (block_count_.size() < blocks) block_count_.resize(blocks);
   const auto scan = [&](auto with_ghosts) {
     constexpr bool kGhosts = decltype(with_ghosts)::value;
 #pragma omp parallel for schedule(static) if (blocks > 1)
     for (std::size_t b = 0; b < blocks; ++b) {
+      // `out` as a buffer with `count` entries in use, written without a branch per candidate:
+      // the id test is a coin toss (ids are not ordered in space), and as a branch its
+      // mispredictions were most of the scan (docs/performance.md, "Session 11: the neighbour
+      // build"). It grows only when a row could overflow it (kept between builds).
       std::vector<std::uint32_t>& out = block_partners_[b];
-      out.clear();
+      std::size_t count = 0;
       for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i) {
-        list.first[i] = static_cast<std::uint32_t>(out.size());  // within the block, shifted below
+        list.first[i] = static_cast<std::uint32_t>(count);  // within the block, shifted below
         const Vec3 xi = p.position(i);
         const std::int64_t idi = p.id[i];
         const int si = p.species[i];
         [[maybe_unused]] const bool ghost_i = kGhosts && i >= n_owned;
         for (int c : stencil_[cell_of_[i]]) {
-          for (std::uint32_t m = cell_start_[c]; m < cell_start_[c + 1]; ++m) {
+          const std::uint32_t m0 = cell_start_[c], m1 = cell_start_[c + 1];
+          if (out.size() < count + (m1 - m0)) out.resize(std::max(2 * out.size(), count + (m1 - m0)));
+          std::uint32_t* const w = out.data();
+          for (std::uint32_t m = m0; m < m1; ++m) {
             const std::uint32_t j = kGhosts ? members_[m] : m;
-            if (p.id[j] <= idi) continue;
-            if constexpr (kGhosts)
-              if (ghost_i && j >= n_owned) continue;
+            bool keep = p.id[j] > idi;
+            if constexpr (kGhosts) keep = keep && !(ghost_i && j >= n_owned);
             int zs;
             const Vec3 d = box.minimum_image(p.position(j) - xi, zs);
-            if (norm2(d) < pair_cut2[si * n_species + p.species[j]]) out.push_back(j);
+            keep = keep & (norm2(d) < pair_cut2[si * n_species + p.species[j]]);
+            w[count] = j;  // kept only if `keep`: the next candidate overwrites it otherwise
+            count += keep ? 1 : 0;
           }
         }
       }
+      block_count_[b] = count;
     }
   };
   if (direct) scan(std::false_type{});
   else scan(std::true_type{});
   std::vector<std::size_t> base(blocks + 1, 0);
-  for (std::size_t b = 0; b < blocks; ++b) base[b + 1] = base[b] + block_partners_[b].size();
+  for (std::size_t b = 0; b < blocks; ++b) base[b + 1] = base[b] + block_count_[b];
   list.partner.resize(base[blocks]);
 #pragma omp parallel for schedule(static) if (blocks > 1)
   for (std::size_t b = 0; b < blocks; ++b) {
-    std::copy(block_partners_[b].begin(), block_partners_[b].end(),
+    std::copy(block_partners_[b].begin(), block_partners_[b].begin() + static_cast<std::ptrdiff_t>(block_count_[b]),
               list.partner.begin() + static_cast<std::ptrdiff_t>(base[b]));
     for (std::size_t i = n * b / blocks; i < n * (b + 1) / blocks; ++i)
       list.first[i] += static_cast<std::uint32_t>(base[b]);

@@ -121,6 +121,7 @@ class NeighborBuilder {
   bool reattach_by_row(const ParticleSet& p, NeighborList& list);
   std::vector<ParticleArray> scratch_;                   // one per thread of sort_by_cell's team (swapped in)
   std::vector<std::vector<std::uint32_t>> block_partners_;  // list_pairs' rows, one block per thread
+  std::vector<std::size_t> block_count_;                      // of them, how many entries are the rows
   StaggeredVector<std::int64_t> scratch_id_;
   StaggeredVector<int> scratch_int_;
 };
