@@ -177,8 +177,9 @@ void NeighborBuilder::sort_by_cell(ParticleSet& p, const Box& box, std::vector<s
 // higher id) can only be listed in the row of its lower id, so a table from id to row and a scan of
 // that row's few partners find it. The same pairs get the same histories as the search below (a
 // binary search in the kept pairs for every listed pair: about 15 probes each, a third of a rebuild
-// of the Table I cell; docs/performance.md, "Session 11: the neighbour build"). With ghosts an id may have two rows
-// (a periodic image on the same rank): the search then. Returns false where it does not apply.
+// of the Table I cell; docs/performance.md, "Session 11: the neighbour build"). With ghosts an id
+// may have two rows (a periodic image on the same rank): the search then. Returns false where it
+// does not apply.
 bool NeighborBuilder::reattach_by_row(const ParticleSet& p, NeighborList& list) {
   const std::size_t n = p.size();
   if (p.ghosts != 0 || n == 0) return false;
