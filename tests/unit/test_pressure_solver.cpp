@@ -9,6 +9,7 @@
 #include <initializer_list>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "slurry/fluid/line_pressure_solver.hpp"
@@ -53,6 +54,20 @@ std::vector<double> random_rhs(const FluidGrid& g, std::mt19937& rng) {
   g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { f[P] = u(rng); });
   remove_mean(g, f);
   return f;
+}
+
+// Random coefficients (from rng) with the z-faces of plane k = 3 closed (c = 0), and a right-hand side
+// with zero mean on each side of it (the problem splits in two there).
+std::pair<Coefficients, std::vector<double>> closed_plane_problem(const FluidGrid& g, std::mt19937& rng) {
+  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
+  for (int j = -1; j <= g.ny(); ++j)
+    for (int i = -1; i <= g.nx(); ++i) c[2][g.index(i, j, 3)] = 0.0;
+  std::vector<double> f = random_rhs(g, rng);
+  double lower = 0.0, upper = 0.0;
+  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { (k < 3 ? lower : upper) += f[P]; });
+  const double half = static_cast<double>(g.owned_cells()) / 2;
+  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { f[P] -= (k < 3 ? lower : upper) / half; });
+  return {c, f};
 }
 
 double max_abs(const FluidGrid& g, const std::vector<double>& v) {
@@ -220,14 +235,7 @@ TEST(PressureLinePcg, ColumnCutOffInXAndYStaysNonsingular) {
 TEST(PressureLinePcg, ClosedPlaneTurnsThePlaneCorrectionOff) {
   const FluidGrid g({1.0, 1.0, 1.0}, {3, 4, 6});
   std::mt19937 rng(31);
-  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
-  for (int j = -1; j <= g.ny(); ++j)
-    for (int i = -1; i <= g.nx(); ++i) c[2][g.index(i, j, 3)] = 0.0;
-  std::vector<double> f = random_rhs(g, rng);
-  double lower = 0.0, upper = 0.0;
-  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { (k < 3 ? lower : upper) += f[P]; });
-  const double half = static_cast<double>(g.owned_cells()) / 2;
-  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { f[P] -= (k < 3 ? lower : upper) / half; });
+  auto [c, f] = closed_plane_problem(g, rng);
   LinePcgPressureSolver line;
   const double threshold = 1e-12 * max_abs(g, f);
   const Solved s = solve_with(line, g, c, f, threshold);
@@ -325,14 +333,7 @@ TEST(PressureSpectralPcg, PlaneConstantCoefficientsConvergeInOneIteration) {
 TEST(PressureSpectralPcg, FallsBackToTheLineSolver) {
   const FluidGrid g({1.0, 1.0, 1.0}, {3, 4, 6});
   std::mt19937 rng(47);
-  Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
-  for (int j = -1; j <= g.ny(); ++j)
-    for (int i = -1; i <= g.nx(); ++i) c[2][g.index(i, j, 3)] = 0.0;
-  std::vector<double> f = random_rhs(g, rng);
-  double lower = 0.0, upper = 0.0;
-  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { (k < 3 ? lower : upper) += f[P]; });
-  const double half = static_cast<double>(g.owned_cells()) / 2;
-  g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { f[P] -= (k < 3 ? lower : upper) / half; });
+  auto [c, f] = closed_plane_problem(g, rng);
   SpectralPcgPressureSolver spectral;
   const double threshold = 1e-12 * max_abs(g, f);
   Solved s = solve_with(spectral, g, c, f, threshold);
