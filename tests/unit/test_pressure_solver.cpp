@@ -56,6 +56,21 @@ std::vector<double> random_rhs(const FluidGrid& g, std::mt19937& rng) {
   return f;
 }
 
+// A right-hand side each closed part of closed_column_coefficients' problem can carry (the problem is
+// solvable only for zero mean on every connected part): zero mean on the column (1, 2), zero on the
+// cell (3, 3, 4), zero mean on the rest.
+std::vector<double> closed_column_rhs(const FluidGrid& g, std::mt19937& rng) {
+  std::vector<double> f = random_rhs(g, rng);
+  const auto part = [&](int i, int j, int k) { return i == 1 && j == 2 ? 1 : (i == 3 && j == 3 && k == 4 ? 2 : 0); };
+  double sum[3] = {0, 0, 0}, count[3] = {0, 0, 0};
+  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) {
+    sum[part(i, j, k)] += f[P];
+    count[part(i, j, k)] += 1;
+  });
+  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) { f[P] -= sum[part(i, j, k)] / count[part(i, j, k)]; });
+  return f;
+}
+
 // Random coefficients (from rng) with the z-faces of plane k = 3 closed (c = 0), and a right-hand side
 // with zero mean on each side of it (the problem splits in two there).
 std::pair<Coefficients, std::vector<double>> closed_plane_problem(const FluidGrid& g, std::mt19937& rng) {
@@ -211,16 +226,8 @@ TEST(PressureLinePcg, ColumnCutOffInXAndYStaysNonsingular) {
     ASSERT_TRUE(std::isfinite(back[P]));
     EXPECT_NEAR(back[P], r[P], 1e-13) << i << "," << j << "," << k;
   });
-  // A right-hand side each closed part can carry (the problem is solvable only for zero mean on
-  // every connected part): zero mean on the column, zero on the cell, zero mean on the rest.
-  std::vector<double> f = random_rhs(g, rng);
-  const auto part = [&](int i, int j, int k) { return i == 1 && j == 2 ? 1 : (i == 3 && j == 3 && k == 4 ? 2 : 0); };
-  double sum[3] = {0, 0, 0}, count[3] = {0, 0, 0};
-  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) {
-    sum[part(i, j, k)] += f[P];
-    count[part(i, j, k)] += 1;
-  });
-  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) { f[P] -= sum[part(i, j, k)] / count[part(i, j, k)]; });
+  // A right-hand side each closed part can carry.
+  std::vector<double> f = closed_column_rhs(g, rng);
   const double threshold = 1e-12 * max_abs(g, f);
   LinePcgPressureSolver lines_planes;
   for (LinePcgPressureSolver* solver : {&line, &lines_planes}) {
@@ -371,14 +378,7 @@ TEST(PressureSpectralPcg, ColumnCutOffInXAndYConverges) {
   const FluidGrid g({1.0, 1.0, 1.0}, {4, 4, 8});
   std::mt19937 rng(23);
   Coefficients c = closed_column_coefficients(g, rng);
-  std::vector<double> f = random_rhs(g, rng);
-  const auto part = [&](int i, int j, int k) { return i == 1 && j == 2 ? 1 : (i == 3 && j == 3 && k == 4 ? 2 : 0); };
-  double sum[3] = {0, 0, 0}, count[3] = {0, 0, 0};
-  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) {
-    sum[part(i, j, k)] += f[P];
-    count[part(i, j, k)] += 1;
-  });
-  g.for_each(0, g.nz(), [&](int i, int j, int k, std::size_t P) { f[P] -= sum[part(i, j, k)] / count[part(i, j, k)]; });
+  std::vector<double> f = closed_column_rhs(g, rng);
   const double threshold = 1e-12 * max_abs(g, f);
   SpectralPcgPressureSolver spectral;
   const Solved s = solve_with(spectral, g, c, f, threshold);
