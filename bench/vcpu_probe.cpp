@@ -2,8 +2,8 @@
 // vCPUs").
 //
 // Why: on the 2-vCPU VM the team measures on, one vCPU is at times much slower than the other,
-// and not at arithmetic: session 11 found CPU 1 streaming an L2-sized array at 26-28 GB/s
-// against 70-73 GB/s on CPU 0, with the same FMA rate on both. A static split of a threaded
+// and not at arithmetic: in session 11 this probe's L2 triad ratio went between 0.57 and 1.00
+// within minutes while its arithmetic ratio stayed at 0.96-1.00. A static split of a threaded
 // pass (what bit-identical threaded runs need) then waits for the slow CPU, so a 2-thread
 // speed-up measured in that state says more about the host than about slurry. Run this before
 // (and after) timing 2-thread runs, and quote its line with them.
