@@ -20,6 +20,7 @@
 #include "slurry/coupling/fluid_particle_coupling.hpp"
 #include "slurry/coupling/coupling_lanes.hpp"
 #include "slurry/coupling/fluid_stress_sampling.hpp"
+#include "slurry/coupling/particle_chunks.hpp"
 #include "slurry/coupling/prescribed_flow.hpp"
 #include "slurry/interactions/pair_forces.hpp"
 #include "slurry/coupling/void_fraction.hpp"
@@ -202,6 +203,21 @@ TEST(DividedVoidFraction, ShareFractionIsPointsOverTwentyNineAndReadsBack) {
                      std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()})
     EXPECT_EQ(divided_points_of(bad), -1) << bad;
   EXPECT_EQ(sizeof(CellShare), 8u);
+}
+
+TEST(DividedVoidFraction, PaddedShareIsTheRowThenItsLastCellWithNoPoints) {
+  // The branch-free loops (beta, buoyancy) take kPaddedShares terms of every row: the row's own
+  // shares, then its last cell with fraction 0; a scatter sends those to spare slots of their own.
+  const CellShare row[3] = {{11u, 20u}, {12u, 6u}, {13u, 3u}};
+  for (std::size_t size = 1; size <= 3; ++size)
+    for (std::size_t j = 0; j < kPaddedShares; ++j) {
+      const CellShare s = padded_share(row, size, j);
+      EXPECT_EQ(s.cell, row[std::min(j, size - 1)].cell) << size << " " << j;
+      EXPECT_EQ(s.points, j < size ? row[j].points : 0u) << size << " " << j;
+      EXPECT_EQ(s.fraction(), j < size ? row[j].fraction() : 0.0) << size << " " << j;
+      EXPECT_EQ(padded_target(s.cell, size, j, 100u), j < size ? row[j].cell : 100u + static_cast<std::uint32_t>(j))
+          << size << " " << j;
+    }
 }
 
 TEST(DividedVoidFraction, ParticleDeepInsideACellGivesItAllItsVolume) {
@@ -850,6 +866,11 @@ TEST(CouplingExchange, BetaPerParticleIsTheDirectSumWhateverRadiiComeAndGo) {
   const FluidGrid& g = fluid.grid();
   ParticleSet p = random_suspension(L, 9000, 41, 2e-3);
   FluidParticleCoupling c(g, fluid.params());
+  // n beta per cell (Eq. 24) as to_fluid sums it: per chunk of rows (particle_chunks.hpp) in row
+  // order, the chunks in order; a term scattered to the wrong cell fails it.
+  std::vector<ParticleChunk> chunks;
+  split_into_chunks(p.size(), chunks);
+  ASSERT_GT(chunks.size(), 1u);
   auto check = [&](const char* what) {
     c.to_fluid(p, fluid);
     ParticleCellShares fresh;
@@ -858,9 +879,28 @@ TEST(CouplingExchange, BetaPerParticleIsTheDirectSumWhateverRadiiComeAndGo) {
     const auto u_p = c.solid_velocity();
     const auto beta = c.particle_drag_coefficient();
     ASSERT_EQ(beta.size(), p.size()) << what;
-    std::size_t wrong = 0;
+    std::size_t wrong = 0, longer = 0;
+    std::vector<double> n_beta(g.owned_cells(), 0.0), chunk_sum(g.owned_cells());
+    for (const ParticleChunk& ch : chunks) {
+      std::fill(chunk_sum.begin(), chunk_sum.end(), 0.0);
+      for (std::size_t r = ch.begin; r < ch.end; ++r)
+        for (const CellShare& s : fresh.of(r)) {
+          const std::size_t k = s.cell / static_cast<std::uint32_t>(g.nx() * g.ny());
+          const std::size_t j = s.cell / static_cast<std::uint32_t>(g.nx()) % static_cast<std::uint32_t>(g.ny());
+          const Vec3 ue = fluid.cell_velocity(static_cast<int>(s.cell % static_cast<std::uint32_t>(g.nx())),
+                                              static_cast<int>(j), static_cast<int>(k));
+          chunk_sum[s.cell] += s.fraction() * di_felice_beta(p.radius[r], norm(ue - u_p[s.cell]), eps[s.cell],
+                                                             fluid.params().density, fluid.params().viscosity);
+        }
+      for (std::size_t m = 0; m < n_beta.size(); ++m) n_beta[m] += chunk_sum[m];
+    }
+    std::size_t wrong_cells = 0;
+    for (std::size_t m = 0; m < n_beta.size(); ++m)
+      if (n_beta[m] / g.cell_volume() != c.drag_coefficient()[m]) ++wrong_cells;
+    EXPECT_EQ(wrong_cells, 0u) << what;
     for (std::size_t r = 0; r < p.size(); ++r) {
       double b = 0;
+      longer += fresh.of(r).size() > kPaddedShares;
       for (const CellShare& s : fresh.of(r)) {
         const int i = static_cast<int>(s.cell % static_cast<std::uint32_t>(g.nx()));
         const int j = static_cast<int>(s.cell / static_cast<std::uint32_t>(g.nx()) % static_cast<std::uint32_t>(g.ny()));
@@ -872,6 +912,7 @@ TEST(CouplingExchange, BetaPerParticleIsTheDirectSumWhateverRadiiComeAndGo) {
       if (b != beta[r]) ++wrong;
     }
     EXPECT_EQ(wrong, 0u) << what;
+    EXPECT_GT(longer, 10u) << what << ": rows past the padded loop's kPaddedShares";
   };
   check("two radii");
   for (std::size_t r = 0; r < p.size(); r += 5) p.radius[r] = 6e-6;
@@ -983,6 +1024,37 @@ TEST(CouplingBuoyancy, HydrostaticFluidGivesArchimedesEverywhereIncludingWallCel
     worst = std::max(worst, norm(c.particle_buoyancy(r) - expected) / norm(expected));
   }
   EXPECT_LT(worst, 1e-9);
+}
+
+TEST(CouplingBuoyancy, BuoyancyIsTheSumOverTheSharesOfTheStressDivergence) {
+  // F_b = -V_p sum_c w_rc (div sigma)_c (Eq. 14's first term, the sampled effective stress
+  // divergence), to the bit, on every row: rows of one to eight shares, in a sheared fluid whose
+  // stress varies from cell to cell.
+  const Vec3 L{240e-6, 200e-6, 300e-6};
+  FluidSolver fluid(small_fluid({8, 6, 10}, L, {0.01, 0.002, 0}));
+  fluid.initialise_simple_shear();
+  ParticleSet p = random_suspension(L, 3000, 43, 2e-3);
+  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  for (int s = 0; s < 3; ++s) {
+    c.to_fluid(p, fluid);
+    fluid.step(1e-5);
+  }
+  c.add_to_particles(p, fluid, false);
+  std::vector<Vec3> div;
+  effective_stress_divergence(fluid, div);
+  std::size_t wrong = 0, longer = 0, nonzero = 0;
+  for (std::size_t r = 0; r < p.size(); ++r) {
+    Vec3 d{};
+    for (const CellShare& s : c.shares().of(r)) d += s.fraction() * div[s.cell];
+    const Vec3 fb = -sphere_volume(p.radius[r]) * d;
+    const Vec3 got = c.particle_buoyancy(r);
+    if (got.x != fb.x || got.y != fb.y || got.z != fb.z) ++wrong;
+    longer += c.shares().of(r).size() > kPaddedShares;
+    nonzero += norm(fb) > 0;
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_GT(longer, 5u);
+  EXPECT_GT(nonzero, p.size() / 2);
 }
 
 TEST(CouplingRotation, FluidRotationOfSimpleShearIsHalfTheShearRate) {

@@ -387,17 +387,33 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
 #pragma omp for schedule(static)
     for (std::size_t k = 0; k < n_chunks; ++k) {
       ParticleChunk& ch = chunks_[k];
-      ch.open_sums(nc, 1);
+      ch.open_sums(nc + kPaddedShares, 1);  // the padded terms' spare slots past the cells
+      const auto spare = static_cast<std::uint32_t>(nc);
       for (std::size_t r = ch.begin; r < ch.end; ++r) {
         const double a = p.radius[r];
         const std::uint8_t slot = row_slot_[r];
-        const double* tab = slot != kNoSlot ? beta_table_.data() + static_cast<std::size_t>(slot) * nc : nullptr;
+        const std::span<const CellShare> row = shares_.of(r);
         double b = 0.0;
-        for (const CellShare& s : shares_.of(r)) {
-          const double bcell = tab ? tab[s.cell] : di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
-          const double bc = s.fraction() * bcell;
-          b += bc;
-          *ch.at(s.cell, 1) += bc;
+        if (slot != kNoSlot) {
+          // The table: branch-free over the row (padded_share), the same sums.
+          const double* tab = beta_table_.data() + static_cast<std::size_t>(slot) * nc;
+          for (std::size_t j = 0; j < kPaddedShares; ++j) {
+            const CellShare s = padded_share(row.data(), row.size(), j);
+            const double bc = s.fraction() * tab[s.cell];
+            b += bc;
+            *ch.at(padded_target(s.cell, row.size(), j, spare), 1) += bc;
+          }
+          for (std::size_t j = kPaddedShares; j < row.size(); ++j) {
+            const double bc = row[j].fraction() * tab[row[j].cell];
+            b += bc;
+            *ch.at(row[j].cell, 1) += bc;
+          }
+        } else {
+          for (const CellShare& s : row) {
+            const double bc = s.fraction() * di_felice_beta(a, slip[s.cell], eps_[s.cell], rho_, eta_);
+            b += bc;
+            *ch.at(s.cell, 1) += bc;
+          }
         }
         beta_[r] = b;
       }
@@ -530,8 +546,13 @@ void FluidParticleCoupling::sample_fluid(const ParticleSet& p, const FluidSolver
   for (std::size_t q = 0; q < blocks; ++q) {
     const std::size_t r0 = q * kBlock, r1 = std::min(n, r0 + kBlock);
     for (std::size_t r = r0; r < r1; ++r) {
+      const std::span<const CellShare> row = shares_.of(r);
       Vec3 d{};
-      for (const CellShare& s : shares_.of(r)) d += s.fraction() * div_stress_[s.cell];
+      for (std::size_t j = 0; j < kPaddedShares; ++j) {  // branch-free (padded_share), as the loop below
+        const CellShare s = padded_share(row.data(), row.size(), j);
+        d += s.fraction() * div_stress_[s.cell];
+      }
+      for (std::size_t j = kPaddedShares; j < row.size(); ++j) d += row[j].fraction() * div_stress_[row[j].cell];
       const Vec3 fb = -sphere_volume(p.radius[r]) * d;  // Eq. (14), first term
       buoyancy_[0][r] = fb.x;
       buoyancy_[1][r] = fb.y;

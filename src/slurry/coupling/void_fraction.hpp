@@ -17,6 +17,7 @@
 //     lost (CFDEM does the same for points outside the mesh).
 // Total solid volume is therefore conserved: sum over cells = sum over particles of V_p (to
 // round-off: 29 shares of V/29 each).
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -91,6 +92,30 @@ struct ParticleCellShares {
   }
   std::size_t particles() const { return offset.empty() ? 0 : offset.size() - 1; }
 };
+
+// The loops over the rows, without a branch on each row's length. A row holds 1 to 8 shares
+// (Table I: 1, 2, 3, 4 and more in 33, 44, 13, 8 and 2% of the rows, two neighbouring rows of a
+// different length in 68%), so a loop over a row's shares ended in a mispredicted branch in most
+// rows. Instead the first kPaddedShares terms of every row are taken whatever its length, those
+// past its end as padded_share gives them: the row's last cell with no points, fraction 0, a term
+// of +0 (a finite field stays the same bits: x + 0 = x; a NaN or an infinity in that cell is in
+// the row's real term as well); only the rare longer rows loop on.
+inline constexpr std::size_t kPaddedShares = 4;
+
+// (Selects by arithmetic: GCC compiled `j < size ? s.points : 0` back into the branches.)
+inline CellShare padded_share(const CellShare* row, std::size_t size, std::size_t j) {
+  const std::size_t last = size - 1;
+  const CellShare s = row[std::min(j, last)];
+  const std::uint32_t keep = 0u - static_cast<std::uint32_t>(j < size);  // all bits, or none
+  return {s.cell, s.points & keep};
+}
+
+// Where a scatter puts term j of a padded row: its cell, or, past the row's end, a spare slot of
+// its own (spare + j, past the grid's cells), so the +0 terms do not chain adds on the row's last cell.
+inline std::uint32_t padded_target(std::uint32_t cell, std::size_t size, std::size_t j, std::uint32_t spare) {
+  const std::uint32_t keep = 0u - static_cast<std::uint32_t>(j < size);
+  return (cell & keep) | ((spare + static_cast<std::uint32_t>(j)) & ~keep);
+}
 
 // Builds the shares of all particles (positions x, y, z; radii).
 void compute_shares(const FluidGrid& g, std::span<const double> x, std::span<const double> y,
