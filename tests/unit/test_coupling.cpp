@@ -591,6 +591,65 @@ TEST(DividedVoidFraction, SlackPerAxisKeepsTheSharesAndTheFusedCallGivesItExactl
   EXPECT_GT(moves, 20000);
 }
 
+TEST(DividedVoidFraction, ReachPerSideKeepsTheSharesAndHoldsTheSlackBox) {
+  // divided_shares(..., reach) finds, per axis and side, how far the particle can move before a
+  // point crosses a face; it must equal divided_shares_reach to the bit, contain the symmetric
+  // slack's box (each side at least the slack), and any move inside it must leave the shares
+  // unchanged. The same particles as the slack test: small and larger than a cell, across
+  // periodic faces, on faces, touching and beyond the walls.
+  const FluidGrid g({60e-6, 45e-6, 90e-6}, {3, 3, 4});
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> ux(-70e-6, 130e-6), uy(-50e-6, 100e-6), uz(-5e-6, 95e-6), u1(0.0, 1.0);
+  const double radii[] = {2e-6, 7e-6, 14e-6, 25e-6};
+  auto same = [](const std::vector<CellShare>& a, const std::vector<CellShare>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t m = 0; m < a.size(); ++m)
+      if (a[m].cell != b[m].cell || a[m].points != b[m].points) return false;
+    return true;
+  };
+  int moves = 0, beyond_slack = 0;
+  for (int t = 0; t < 4000; ++t) {
+    const double R = radii[t % 4];
+    Vec3 x{ux(rng), uy(rng), uz(rng)};
+    if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
+    if (t % 11 == 0) x.z = 0.0;
+    if (t % 13 == 0) x.z = 90e-6;
+    std::vector<CellShare> plain, fused;
+    ShareReach reach{{-1, -1, -1}, {-1, -1, -1}};
+    divided_shares(g, x, R, plain);
+    divided_shares(g, x, R, fused, reach);
+    ASSERT_TRUE(same(plain, fused)) << t;
+    const ShareReach ref = divided_shares_reach(g, x, R);
+    const Vec3 slack = divided_shares_slack(g, x, R);
+    const double got[6] = {reach.below.x, reach.below.y, reach.below.z, reach.above.x, reach.above.y, reach.above.z};
+    const double want[6] = {ref.below.x, ref.below.y, ref.below.z, ref.above.x, ref.above.y, ref.above.z};
+    const double sl[3] = {slack.x, slack.y, slack.z};
+    for (int m = 0; m < 6; ++m) {
+      ASSERT_EQ(got[m], want[m]) << t << " " << m;
+      ASSERT_GE(got[m], sl[m % 3]) << t << " " << m;  // never less than the symmetric slack
+    }
+    if (!(x.z >= 0.0 && x.z <= g.length(2))) {
+      for (double v : got) EXPECT_EQ(v, 0.0) << t;  // beyond a wall: no bound kept
+      continue;
+    }
+    const ShareBounds box = ShareBounds::around(x, reach);
+    for (int k = 0; k < 8; ++k) {  // moves inside the reach, some to its corners
+      const double f = k < 4 ? 0.999999 : u1(rng);
+      const Vec3 d{f * (k % 2 ? reach.above.x : -reach.below.x), f * (k % 4 < 2 ? reach.above.y : -reach.below.y),
+                   f * (k < 4 ? (k % 2 ? reach.above.z : -reach.below.z) : (u1(rng) - 0.5) * 2 * reach.above.z)};
+      if (!box.holds(x + d)) continue;
+      std::vector<CellShare> moved;
+      divided_shares(g, x + d, R, moved);
+      ASSERT_TRUE(same(plain, moved)) << t << " move " << k;
+      ++moves;
+      beyond_slack += std::abs(d.x) >= slack.x || std::abs(d.y) >= slack.y || std::abs(d.z) >= slack.z;
+    }
+  }
+  EXPECT_GT(moves, 15000);
+  EXPECT_GT(beyond_slack, 5000);  // moves the symmetric slack would have recomputed
+  EXPECT_FALSE(ShareBounds::none().holds({0.0, 0.0, 0.0}));
+}
+
 TEST(CouplingExchange, SharesKeptBetweenCouplingsEqualRecomputedShares) {
   // to_fluid keeps a particle's shares while it cannot have moved a point across a face
   // (divided_shares_slack); they must equal the shares computed afresh, coupling after coupling,

@@ -148,9 +148,8 @@ void FluidParticleCoupling::follow_ids(const ParticleSet& p) {
   permute3(buoyancy_, from, sd);
   permute(omega_fluid_, from, sv);
   permute3(fluid_velocity_, from, sd);
-  permute(share_position_, from, sv);
+  permute(share_bounds_, from, bounds_scratch_);
   permute(share_radius_, from, sd);
-  permute(share_slack_, from, sv);
   permute_rows(shares_, from, shares_scratch_);  // to_fluid overwrites the scratch
   ids_.assign(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n));
 }
@@ -186,12 +185,10 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
   row_slot_.resize(n);
   {
     const double inv = have_interval ? 1.0 / static_cast<double>(steps_accumulated_) : 0.0;
-    const bool known = shares_.particles() == n && share_position_.size() == n && share_radius_.size() == n &&
-                       share_slack_.size() == n;
+    const bool known = shares_.particles() == n && share_bounds_.size() == n && share_radius_.size() == n;
     if (!known) {
-      share_position_.assign(n, Vec3{});
+      share_bounds_.assign(n, ShareBounds::none());
       share_radius_.assign(n, -1.0);
-      share_slack_.assign(n, Vec3{-1.0, -1.0, -1.0});
     }
     double* acc[3] = {drag_sum_[0].data(), drag_sum_[1].data(), drag_sum_[2].data()};
     constexpr std::size_t kW = 7;  // per cell: the drag (3), the solid volume, the solid momentum (3)
@@ -235,7 +232,6 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
           slot = a == radii[0] ? std::uint8_t{0} : slot;
           row_slot_[r] = slot;
           ch.new_radius |= slot == kNewSlot;
-          const Vec3 d = x - share_position_[r], slack = share_slack_[r];
           const double vp = sphere_volume(a);
           const Vec3 u = p.velocity(r);
           auto add_drag = [&](const CellShare& c) {
@@ -252,8 +248,7 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
             s[5] += w * u.y;
             s[6] += w * u.z;
           };
-          if (known && a == share_radius_[r] && std::abs(d.x) < slack.x && std::abs(d.y) < slack.y &&
-              std::abs(d.z) < slack.z) {
+          if (known && a == share_radius_[r] && share_bounds_[r].holds(x)) {
             // The row kept: one loop for the interval's drag and the new sums (each sum still
             // receives its terms in row order).
             for (const CellShare& c : shares_.of(r)) {
@@ -265,8 +260,9 @@ void FluidParticleCoupling::to_fluid(const ParticleSet& p, FluidSolver& fluid) {
             if (have_interval)
               for (const CellShare& c : shares_.of(r)) add_drag(c);
             const std::size_t before = ch.share.size();
-            divided_shares(g, x, a, ch.share, share_slack_[r]);
-            share_position_[r] = x;
+            ShareReach reach;
+            divided_shares(g, x, a, ch.share, reach);
+            share_bounds_[r] = ShareBounds::around(x, reach);
             share_radius_[r] = a;
             for (std::size_t m = before; m < ch.share.size(); ++m) add_solid(ch.share[m]);
           }
@@ -665,19 +661,19 @@ double FluidParticleCoupling::exchange_residual() const {
   return norm(exchange_.particle_drag + exchange_.fluid_drag);
 }
 
-// A row: id, beta, drag sum (3), buoyancy (3), fluid rotation (3), fluid velocity (3), share
-// position (3), radius, slack (3), number of shares, then (cell, points) per share.
+// A row: id, beta, drag sum (3), buoyancy (3), fluid rotation (3), fluid velocity (3), the
+// positions that keep its shares (low corner (3), radius, high corner (3)), number of shares,
+// then (cell, points) per share.
 void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std::vector<double>& out) {
   const std::size_t n = ids_.size();
   if (ids.empty() || n == 0) return;  // before the first to_fluid nothing is held per particle
-  if (share_position_.size() != n || share_radius_.size() != n || share_slack_.size() != n) {
+  if (share_bounds_.size() != n || share_radius_.size() != n) {
     // Not state (a restart does not have them): "unknown", so the next to_fluid recomputes the rows.
-    share_position_.assign(n, Vec3{});
+    share_bounds_.assign(n, ShareBounds::none());
     share_radius_.assign(n, -1.0);
-    share_slack_.assign(n, Vec3{-1.0, -1.0, -1.0});
   }
-  bool rows_complete = beta_.size() == n && omega_fluid_.size() == n && share_position_.size() == n &&
-                       share_radius_.size() == n && share_slack_.size() == n && shares_.particles() == n;
+  bool rows_complete = beta_.size() == n && omega_fluid_.size() == n && share_bounds_.size() == n &&
+                       share_radius_.size() == n && shares_.particles() == n;
   for (int d = 0; d < 3; ++d)
     rows_complete = rows_complete && drag_sum_[d].size() == n && buoyancy_[d].size() == n &&
                     fluid_velocity_[d].size() == n;
@@ -701,9 +697,9 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
     push_soa(buoyancy_);
     push3(omega_fluid_[r]);
     push_soa(fluid_velocity_);
-    push3(share_position_[r]);
+    push3(share_bounds_[r].lo);
     out.push_back(share_radius_[r]);
-    push3(share_slack_[r]);
+    push3(share_bounds_[r].hi);
     const auto sh = shares_.of(r);
     out.push_back(static_cast<double>(sh.size()));
     for (const CellShare& c : sh) out.insert(out.end(), {static_cast<double>(c.cell), static_cast<double>(c.points)});
@@ -724,13 +720,13 @@ void FluidParticleCoupling::pack_and_drop(std::span<const std::int64_t> ids, std
       fluid_velocity_[d][w] = fluid_velocity_[d][r];
     }
     omega_fluid_[w] = omega_fluid_[r];
-    share_position_[w] = share_position_[r];
+    share_bounds_[w] = share_bounds_[r];
     share_radius_[w] = share_radius_[r];
-    share_slack_[w] = share_slack_[r];
     ++w;
   }
   for (auto* v : {&beta_, &share_radius_}) v->resize(w);
-  for (auto* v : {&omega_fluid_, &share_position_, &share_slack_}) v->resize(w);
+  omega_fluid_.resize(w);
+  share_bounds_.resize(w);
   for (int d = 0; d < 3; ++d)
     for (auto* v : {&drag_sum_[d], &buoyancy_[d], &fluid_velocity_[d]}) v->resize(w);
   ids_.resize(w);
@@ -755,9 +751,11 @@ void FluidParticleCoupling::unpack(std::span<const double> in) {
     get_soa(buoyancy_);
     omega_fluid_.push_back(get3());
     get_soa(fluid_velocity_);
-    share_position_.push_back(get3());
+    ShareBounds b;
+    b.lo = get3();
     share_radius_.push_back(in[at++]);
-    share_slack_.push_back(get3());
+    b.hi = get3();
+    share_bounds_.push_back(b);
     const auto k = static_cast<std::size_t>(in[at++]);
     for (std::size_t q = 0; q < k; ++q, at += 2)
       shares_.share.push_back({static_cast<std::uint32_t>(in[at]), static_cast<std::uint32_t>(in[at + 1])});

@@ -162,9 +162,10 @@ class FluidParticleCoupling : public ParticleRider {
   std::vector<Vec3> div_stress_;  // work array
   std::vector<double> beta_table_;  // work array: beta_c(a) per tabulated radius and cell
   // Shares kept from one coupling to the next while a particle cannot have moved a point across
-  // a face (divided_shares_slack, per axis): where and with which radius each row was computed,
-  // its slack. Not state: a restart without them recomputes every row, to the same values.
-  std::vector<Vec3> share_position_, share_slack_;
+  // a face (divided_shares_reach, per axis and side): with which radius each row was computed,
+  // and the positions that keep it. Not state: a restart without them recomputes every row, to
+  // the same values.
+  std::vector<ShareBounds> share_bounds_;
   ParticleArray share_radius_;
   ParticleCellShares shares_scratch_;
   std::vector<ParticleChunk> chunks_;  // to_fluid's work: its fixed chunks of rows (particle_chunks.hpp)
@@ -182,6 +183,7 @@ class FluidParticleCoupling : public ParticleRider {
   std::vector<std::size_t> follow_from_, follow_row_;
   ParticleArray permute_scratch_;
   std::vector<Vec3> permute_scratch3_;
+  std::vector<ShareBounds> bounds_scratch_;
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };
 

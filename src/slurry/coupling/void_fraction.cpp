@@ -134,6 +134,26 @@ double face_distance(double q, double h) {
   return h * std::min(f, 1.0 - f);
 }
 
+// The distances from q down to the face at or below it and up to the face above it.
+double face_below(double q, double h) {
+  const double t = q / h;
+  return h * (t - std::floor(t));
+}
+double face_above(double q, double h) {
+  const double t = q / h;
+  return h * (1.0 - (t - std::floor(t)));
+}
+
+// The smallest distances of the 9 coordinates of axis e to the faces below and above them.
+void axis_reach(const FluidGrid& g, int e, double centre, const double v[9], double& below, double& above) {
+  below = above = 1e300;
+  for (int m = 0; m < 9; ++m) {
+    const double q = e < 2 ? wrap(centre + v[m], g.length(e)) : centre + v[m];
+    below = std::min(below, face_below(q, g.h(e)));
+    above = std::min(above, face_above(q, g.h(e)));
+  }
+}
+
 // The smallest face distance of the 9 coordinates of axis e (the slack along e before the margin).
 double axis_slack(const FluidGrid& g, int e, double centre, const double v[9]) {
   double s = 1e300;
@@ -152,6 +172,11 @@ Vec3 finish_slack(const FluidGrid& g, const Vec3& x, const double s[3]) {
   return {std::max(0.0, s[0] - margin), std::max(0.0, s[1] - margin), std::max(0.0, s[2] - margin)};
 }
 
+ShareReach finish_reach(const FluidGrid& g, const Vec3& x, const double below[3], const double above[3]) {
+  const Vec3 b = finish_slack(g, x, below), a = finish_slack(g, x, above);
+  return {b, a};
+}
+
 }  // namespace
 
 // The same shares as divided_shares_generic (same cells, same order, same fractions), found
@@ -165,12 +190,14 @@ Vec3 finish_slack(const FluidGrid& g, const Vec3& x, const double s[3]) {
 // an extreme (the face distance falls towards either face monotonically), so two distances
 // instead of nine; elsewhere the nine, as divided_shares_slack.
 namespace {
-void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3* slack) {
+void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3* slack,
+                         ShareReach* reach = nullptr) {
   const double Lz = g.length(2);
   const double centre[3] = {x.x, x.y, std::clamp(x.z, 0.0, Lz)};
   double v[9];
   axis_offsets(radius, v);
   double axis_min[3] = {1e300, 1e300, 1e300};
+  double axis_below[3] = {1e300, 1e300, 1e300}, axis_above[3] = {1e300, 1e300, 1e300};
   // Per axis: bit[e][m] = 0 for the cell of value 0 (the centre's), 1 for the other one.
   std::uint8_t bit[3][9] = {};
   int cell_of[3][2];
@@ -187,10 +214,15 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
       if (a == cell_along(g, e, hi)) {
         cell_of[e][0] = cell_of[e][1] = a;
         if (slack) axis_min[e] = std::min(face_distance(lo, g.h(e)), face_distance(hi, g.h(e)));
+        if (reach) {  // one cell: the lowest value is nearest the face below, the highest the one above
+          axis_below[e] = face_below(lo, g.h(e));
+          axis_above[e] = face_above(hi, g.h(e));
+        }
         continue;
       }
     }
     if (slack) axis_min[e] = axis_slack(g, e, centre[e], v);
+    if (reach) axis_reach(g, e, centre[e], v, axis_below[e], axis_above[e]);
     one_cell = false;
     int second = -1;
     for (int m = 0; m < 9; ++m) {
@@ -211,6 +243,7 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
       else if (c != second) {
         divided_shares_generic(g, x, radius, out);  // three or more cells along this axis
         if (slack) *slack = divided_shares_slack(g, x, radius);
+        if (reach) *reach = divided_shares_reach(g, x, radius);
         return;
       }
       bit[e][m] = 1;
@@ -218,6 +251,7 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
     cell_of[e][1] = second < 0 ? cell_of[e][0] : second;
   }
   if (slack) *slack = finish_slack(g, x, axis_min);
+  if (reach) *reach = finish_reach(g, x, axis_below, axis_above);
   if (one_cell) {
     out.push_back({static_cast<std::uint32_t>(g.packed_index(cell_of[0][0], cell_of[1][0], cell_of[2][0])), static_cast<std::uint32_t>(kDividedPoints)});
     return;
@@ -250,6 +284,19 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
 
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3& slack) {
   divided_shares_core(g, x, radius, out, &slack);
+}
+
+void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, ShareReach& reach) {
+  divided_shares_core(g, x, radius, out, nullptr, &reach);
+}
+
+ShareReach divided_shares_reach(const FluidGrid& g, const Vec3& x, double radius) {
+  const double c[3] = {x.x, x.y, x.z};
+  double v[9];
+  axis_offsets(radius, v);
+  double below[3], above[3];
+  for (int e = 0; e < 3; ++e) axis_reach(g, e, c[e], v, below[e], above[e]);
+  return finish_reach(g, x, below, above);
 }
 
 Vec3 divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius) {

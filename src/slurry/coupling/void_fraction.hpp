@@ -81,6 +81,32 @@ Vec3 divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius);
 // that divided_shares finds give most of the slack for free). The same shares, the same slack.
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3& slack);
 
+// The moves that keep a particle's shares, per axis and per side: a move d with
+// -below_e < d_e < above_e along every axis e moves none of its 29 points across a face (nor a
+// wall or a periodic face), so the shares stay those at x. Where the slack (above) takes the
+// nearer face of either side for both, each side here has its own: a particle drifting away from
+// its nearest face keeps its row. All 0 where no bound is kept (centre beyond a wall);
+// conservative by 1e-9 of a cell against round-off, as the slack.
+struct ShareReach {
+  Vec3 below, above;
+};
+ShareReach divided_shares_reach(const FluidGrid& g, const Vec3& x, double radius);
+
+// divided_shares and divided_shares_reach in one call (the coupling's path). The same shares, the
+// same reach.
+void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, ShareReach& reach);
+
+// The positions a row keeps its shares for (the coupling's keep test): x - below < x' < x + above
+// on every axis (ShareReach). none() holds nothing (a row not computed yet).
+struct ShareBounds {
+  Vec3 lo, hi;
+  bool holds(const Vec3& x) const {  // & not &&: one branch for the six tests
+    return (x.x > lo.x) & (x.x < hi.x) & (x.y > lo.y) & (x.y < hi.y) & (x.z > lo.z) & (x.z < hi.z);
+  }
+  static ShareBounds around(const Vec3& x, const ShareReach& r) { return {x - r.below, x + r.above}; }
+  static ShareBounds none() { return {{1.0, 1.0, 1.0}, {-1.0, -1.0, -1.0}}; }
+};
+
 // Shares of every particle in compressed rows: the shares of particle r are
 // share[offset[r] .. offset[r+1]).
 struct ParticleCellShares {
