@@ -535,10 +535,9 @@ TEST(CouplingExchange, ReSortingParticlesBetweenCouplingsChangesNothing) {
   EXPECT_LT(norm(ca.last_exchange().particle_drag - cb.last_exchange().particle_drag), 1e-15 * norm(ta));
 }
 
-TEST(DividedVoidFraction, SlackPerAxisKeepsTheSharesAndTheFusedCallGivesItExactly) {
-  // divided_shares(..., slack) finds the slack per axis from the cells it finds anyway; it must
-  // equal divided_shares_slack to the bit, and any move with |d_e| < slack_e along every axis
-  // must leave the shares unchanged (same cells, same order, same fractions). Random particles,
+TEST(DividedVoidFraction, SlackPerAxisKeepsTheShares) {
+  // Any move with |d_e| < slack_e (divided_shares_slack) along every axis must leave the shares
+  // unchanged (same cells, same order, same fractions). Random particles,
   // small and larger than a cell, across periodic faces, on faces, touching and beyond the walls.
   const FluidGrid g({60e-6, 45e-6, 90e-6}, {3, 3, 4});
   std::mt19937_64 rng(17);
@@ -558,15 +557,9 @@ TEST(DividedVoidFraction, SlackPerAxisKeepsTheSharesAndTheFusedCallGivesItExactl
     if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
     if (t % 11 == 0) x.z = 0.0;
     if (t % 13 == 0) x.z = 90e-6;
-    std::vector<CellShare> plain, fused;
-    Vec3 slack{-1, -1, -1};
+    std::vector<CellShare> plain;
     divided_shares(g, x, R, plain);
-    divided_shares(g, x, R, fused, slack);
-    ASSERT_TRUE(same(plain, fused)) << t;
-    const Vec3 ref = divided_shares_slack(g, x, R);
-    ASSERT_EQ(slack.x, ref.x) << t;
-    ASSERT_EQ(slack.y, ref.y) << t;
-    ASSERT_EQ(slack.z, ref.z) << t;
+    const Vec3 slack = divided_shares_slack(g, x, R);
     ASSERT_GE(std::min({slack.x, slack.y, slack.z}), 0.0) << t;
     if (!(x.z >= 0.0 && x.z <= g.length(2))) {
       EXPECT_EQ(slack.x + slack.y + slack.z, 0.0) << t;  // beyond a wall: no bound kept

@@ -185,18 +185,17 @@ ShareReach finish_reach(const FluidGrid& g, const Vec3& x, const double below[3]
 // along each axis, so a point's cell is a 3-bit code. Particles larger than a cell take the
 // generic path.
 //
-// With slack (the coupling's path), the slack along each axis as divided_shares_slack gives it:
-// where the 9 coordinates of an axis lie in one cell, the nearest face of any of them is that of
-// an extreme (the face distance falls towards either face monotonically), so two distances
-// instead of nine; elsewhere the nine, as divided_shares_slack.
+// With reach (the coupling's path), the reach along each axis as divided_shares_reach gives it:
+// where the 9 coordinates of an axis lie in one cell, the nearest face below any of them is that
+// of the lowest, the nearest above that of the highest (the distances fall monotonically towards
+// either face), so two distances instead of eighteen; elsewhere the nine, as divided_shares_reach.
 namespace {
-void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3* slack,
-                         ShareReach* reach = nullptr) {
+void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out,
+                         ShareReach* reach) {
   const double Lz = g.length(2);
   const double centre[3] = {x.x, x.y, std::clamp(x.z, 0.0, Lz)};
   double v[9];
   axis_offsets(radius, v);
-  double axis_min[3] = {1e300, 1e300, 1e300};
   double axis_below[3] = {1e300, 1e300, 1e300}, axis_above[3] = {1e300, 1e300, 1e300};
   // Per axis: bit[e][m] = 0 for the cell of value 0 (the centre's), 1 for the other one.
   std::uint8_t bit[3][9] = {};
@@ -213,7 +212,6 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
       const int a = cell_along(g, e, lo);
       if (a == cell_along(g, e, hi)) {
         cell_of[e][0] = cell_of[e][1] = a;
-        if (slack) axis_min[e] = std::min(face_distance(lo, g.h(e)), face_distance(hi, g.h(e)));
         if (reach) {  // one cell: the lowest value is nearest the face below, the highest the one above
           axis_below[e] = face_below(lo, g.h(e));
           axis_above[e] = face_above(hi, g.h(e));
@@ -221,7 +219,6 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
         continue;
       }
     }
-    if (slack) axis_min[e] = axis_slack(g, e, centre[e], v);
     if (reach) axis_reach(g, e, centre[e], v, axis_below[e], axis_above[e]);
     one_cell = false;
     int second = -1;
@@ -242,7 +239,6 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
       if (second < 0) second = c;
       else if (c != second) {
         divided_shares_generic(g, x, radius, out);  // three or more cells along this axis
-        if (slack) *slack = divided_shares_slack(g, x, radius);
         if (reach) *reach = divided_shares_reach(g, x, radius);
         return;
       }
@@ -250,7 +246,6 @@ void divided_shares_core(const FluidGrid& g, const Vec3& x, double radius, std::
     }
     cell_of[e][1] = second < 0 ? cell_of[e][0] : second;
   }
-  if (slack) *slack = finish_slack(g, x, axis_min);
   if (reach) *reach = finish_reach(g, x, axis_below, axis_above);
   if (one_cell) {
     out.push_back({static_cast<std::uint32_t>(g.packed_index(cell_of[0][0], cell_of[1][0], cell_of[2][0])), static_cast<std::uint32_t>(kDividedPoints)});
@@ -282,12 +277,9 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
   divided_shares_core(g, x, radius, out, nullptr);
 }
 
-void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3& slack) {
-  divided_shares_core(g, x, radius, out, &slack);
-}
 
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, ShareReach& reach) {
-  divided_shares_core(g, x, radius, out, nullptr, &reach);
+  divided_shares_core(g, x, radius, out, &reach);
 }
 
 ShareReach divided_shares_reach(const FluidGrid& g, const Vec3& x, double radius) {

@@ -74,12 +74,11 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
 // Per axis, a displacement of the particle along that axis below which none of its 29 points
 // can change cell (nor cross a wall or a periodic face): a move d with |d.x| < slack.x,
 // |d.y| < slack.y and |d.z| < slack.z keeps the shares those at x. All 0 where no such bound is
-// kept (centre beyond a wall). Conservative by 1e-9 of a cell against round-off.
+// kept (centre beyond a wall). Conservative by 1e-9 of a cell against round-off. The nearer face
+// of either side for both: the coupling keeps its rows by the reach per side (below), at least
+// this on each side.
 Vec3 divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius);
 
-// divided_shares and divided_shares_slack in one call (the coupling's path: the per-axis cells
-// that divided_shares finds give most of the slack for free). The same shares, the same slack.
-void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, Vec3& slack);
 
 // The moves that keep a particle's shares, per axis and per side: a move d with
 // -below_e < d_e < above_e along every axis e moves none of its 29 points across a face (nor a
@@ -92,8 +91,8 @@ struct ShareReach {
 };
 ShareReach divided_shares_reach(const FluidGrid& g, const Vec3& x, double radius);
 
-// divided_shares and divided_shares_reach in one call (the coupling's path). The same shares, the
-// same reach.
+// divided_shares and divided_shares_reach in one call (the coupling's path: the per-axis cells
+// that divided_shares finds give most of the reach for free). The same shares, the same reach.
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, ShareReach& reach);
 
 // The positions a row keeps its shares for (the coupling's keep test): x - below < x' < x + above
