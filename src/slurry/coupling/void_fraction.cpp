@@ -277,7 +277,6 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
   divided_shares_core(g, x, radius, out, nullptr);
 }
 
-
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, ShareReach& reach) {
   divided_shares_core(g, x, radius, out, &reach);
 }

@@ -79,7 +79,6 @@ void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vecto
 // this on each side.
 Vec3 divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius);
 
-
 // The moves that keep a particle's shares, per axis and per side: a move d with
 // -below_e < d_e < above_e along every axis e moves none of its 29 points across a face (nor a
 // wall or a periodic face), so the shares stay those at x. Where the slack (above) takes the
@@ -96,7 +95,8 @@ ShareReach divided_shares_reach(const FluidGrid& g, const Vec3& x, double radius
 void divided_shares(const FluidGrid& g, const Vec3& x, double radius, std::vector<CellShare>& out, ShareReach& reach);
 
 // The positions a row keeps its shares for (the coupling's keep test): x - below < x' < x + above
-// on every axis (ShareReach). none() holds nothing (a row not computed yet).
+// on every axis (ShareReach; the rounding of x -+ reach, half a step of x, lies far inside the
+// reach's margin). none() holds nothing (a row not computed yet).
 struct ShareBounds {
   Vec3 lo, hi;
   bool holds(const Vec3& x) const {  // & not &&: one branch for the six tests
