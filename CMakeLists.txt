@@ -60,10 +60,10 @@ endif()
 file(GLOB_RECURSE SLURRY_SOURCES CONFIGURE_DEPENDS src/slurry/*.cpp)
 list(FILTER SLURRY_SOURCES EXCLUDE REGEX ".*/app/main\\.cpp$")
 add_library(slurry_lib STATIC ${SLURRY_SOURCES})
-# The pair kernel and the fluid sampling at every register width and their scalar forms must
-# round alike: no fused multiply-add may be formed (AVX-512F and -march=native have them; docs/performance.md, issue 7
+# The pair kernel, the fluid sampling and the viscous stress divergence at every register width
+# and their scalar forms must round alike: no fused multiply-add may be formed (AVX-512F and -march=native have them; docs/performance.md, issue 7
 # seventh pass).
-set_source_files_properties(src/slurry/interactions/pair_forces.cpp src/slurry/coupling/coupling_lanes.cpp
+set_source_files_properties(src/slurry/interactions/pair_forces.cpp src/slurry/coupling/coupling_lanes.cpp src/slurry/fluid/viscous_stress.cpp
                             PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(slurry_lib PUBLIC src)
 target_link_libraries(slurry_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt nlohmann_json::nlohmann_json

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -13,6 +15,7 @@
 #include "slurry/fluid/fluid_vtk.hpp"
 #include "slurry/fluid/reference_solutions.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
+#include "slurry/interactions/pair_forces.hpp"
 
 namespace slurry {
 namespace {
@@ -450,6 +453,53 @@ TEST(FluidOperators, FaceViscositiesGiveTheSameBits) {
       EXPECT_NE(l0[g.index(0, 0, 1)], 0.0);  // a non-trivial operator
     }
   }
+}
+
+
+TEST(ViscousStress, StressDivergenceHasTheSameBitsAtEveryRegisterWidth) {
+  // stress_divergence runs its loop at the run's register width (SSE2, AVX2, AVX-512: the
+  // operations lane by lane, no fused multiply-add): every width the CPU has must give the bits
+  // of two lanes, on random fields, every layer and every entry the loop writes.
+  const FluidGrid g({60e-6, 45e-6, 90e-6}, {7, 5, 9});
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> uu(-1e-2, 1e-2), ue(0.0, 5e-3);
+  FaceVector u, v;
+  for (int d = 0; d < 3; ++d) {
+    u[d].resize(g.storage_size());
+    v[d].resize(g.storage_size());
+    for (std::size_t P = 0; P < g.storage_size(); ++P) {
+      u[d][P] = uu(rng);
+      v[d][P] = uu(rng);
+    }
+  }
+  std::vector<double> extra(g.storage_size());
+  for (double& e : extra) e = ue(rng);
+  const int lanes_before = packed_pair_lanes();
+  auto run = [&](int lanes) {
+    set_packed_pair_lanes(lanes);
+    std::array<std::vector<double>, 3> out;
+    for (int d = 0; d < 3; ++d) {
+      out[d].assign(g.storage_size(), 0.0);
+      stress_divergence(g, d, 1e-3, extra, u, v, out[d]);
+    }
+    return out;
+  };
+  const auto two = run(2);
+  std::size_t nonzero = 0;
+  for (int d = 0; d < 3; ++d)
+    for (const double x : two[d]) nonzero += x != 0.0;
+  EXPECT_GT(nonzero, g.owned_cells());
+  int widths = 0;
+  for (const int lanes : {4, 8}) {
+    if (!packed_pair_lanes_available(lanes)) continue;
+    ++widths;
+    const auto wide = run(lanes);
+    for (int d = 0; d < 3; ++d)
+      for (std::size_t P = 0; P < g.storage_size(); ++P)
+        ASSERT_EQ(std::memcmp(&wide[d][P], &two[d][P], sizeof(double)), 0) << lanes << " lanes, d " << d << ", " << P;
+  }
+  set_packed_pair_lanes(lanes_before);
+  std::printf("stress divergence: %d wider widths checked against two lanes\n", widths);
 }
 
 }  // namespace

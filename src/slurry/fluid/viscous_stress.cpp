@@ -1,6 +1,7 @@
 #include "slurry/fluid/viscous_stress.hpp"
 
 #include "slurry/fluid/boundary_conditions.hpp"
+#include "slurry/interactions/pair_forces.hpp"  // packed_pair_lanes: the run's register width
 
 namespace slurry {
 
@@ -58,7 +59,7 @@ struct StressRun {
   double eta, hd, he1, he2;
 };
 
-void stress_divergence_run(const StressRun& a, double* __restrict out, std::size_t n) {
+[[gnu::always_inline]] inline void stress_divergence_body(const StressRun& a, double* __restrict out, std::size_t n) {
   const double* __restrict ud = a.ud;
   const double* __restrict vd = a.vd;
   const double* __restrict ex = a.ex;
@@ -99,6 +100,34 @@ void stress_divergence_run(const StressRun& a, double* __restrict out, std::size
     }
     out[i] = div;
   }
+}
+
+// The loop at the run's register width (packed_pair_lanes: SLURRY_SIMD, or the widest the CPU
+// has), compiled for SSE2, AVX2 and AVX-512; the same operations lane by lane (built with
+// -ffp-contract=off: no fused multiply-add), so the same bits at every width. Why: the loop is
+// bound by its 21 divisions per entry, which wider registers take several at a time (Table I
+// bench: the effective stress divergence 0.12 -> 0.07 ms per coupling; docs/performance.md,
+// session 12).
+void stress_divergence_run_2(const StressRun& a, double* __restrict out, std::size_t n) {
+  stress_divergence_body(a, out, n);
+}
+#if defined(__x86_64__) && defined(__GNUC__)
+__attribute__((target("avx2"))) void stress_divergence_run_4(const StressRun& a, double* __restrict out,
+                                                             std::size_t n) {
+  stress_divergence_body(a, out, n);
+}
+__attribute__((target("avx512f,avx512dq,prefer-vector-width=512"))) void stress_divergence_run_8(
+    const StressRun& a, double* __restrict out, std::size_t n) {
+  stress_divergence_body(a, out, n);
+}
+#endif
+void stress_divergence_run(const StressRun& a, double* __restrict out, std::size_t n) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  const int lanes = packed_pair_lanes();
+  if (lanes == 8) return stress_divergence_run_8(a, out, n);
+  if (lanes == 4) return stress_divergence_run_4(a, out, n);
+#endif
+  stress_divergence_run_2(a, out, n);
 }
 
 }  // namespace
