@@ -205,6 +205,31 @@ TEST(DividedVoidFraction, ShareFractionIsPointsOverTwentyNineAndReadsBack) {
   EXPECT_EQ(sizeof(CellShare), 8u);
 }
 
+TEST(DividedVoidFraction, ShareRowsFromOutsideMustEachHoldAShare) {
+  // A checkpoint's rows: offsets from 0, rising by at least one share a row, ending at the number
+  // of shares; anything else is refused with the row named (never read past the shares).
+  ParticleCellShares s;
+  EXPECT_EQ(share_rows_problem(s), "");
+  s.offset = {0, 1, 3};
+  s.share = {{0u, 29u}, {1u, 20u}, {2u, 9u}};
+  EXPECT_EQ(share_rows_problem(s), "");
+  ParticleCellShares empty_row = s;
+  empty_row.offset = {0, 1, 1, 3};
+  EXPECT_NE(share_rows_problem(empty_row).find("row 1 holds no share"), std::string::npos) << share_rows_problem(empty_row);
+  ParticleCellShares falling = s;
+  falling.offset = {0, 2, 1, 3};
+  EXPECT_NE(share_rows_problem(falling).find("row 1"), std::string::npos);
+  ParticleCellShares late = s;
+  late.offset = {1, 2, 3};
+  EXPECT_NE(share_rows_problem(late).find("offset[0] = 1"), std::string::npos);
+  ParticleCellShares short_end = s;
+  short_end.offset = {0, 1, 2};
+  EXPECT_NE(share_rows_problem(short_end).find("last offset is 2"), std::string::npos);
+  ParticleCellShares no_offsets = s;
+  no_offsets.offset.clear();
+  EXPECT_NE(share_rows_problem(no_offsets), "");
+}
+
 TEST(DividedVoidFraction, PaddedShareIsTheRowThenItsLastCellWithNoPoints) {
   // The branch-free loops (beta, buoyancy) take kPaddedShares terms of every row: the row's own
   // shares, then its last cell with fraction 0; a scatter sends those to spare slots of their own.

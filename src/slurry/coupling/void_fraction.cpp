@@ -1,5 +1,7 @@
 #include "slurry/coupling/void_fraction.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -296,6 +298,18 @@ Vec3 divided_shares_slack(const FluidGrid& g, const Vec3& x, double radius) {
   axis_offsets(radius, v);
   const double s[3] = {axis_slack(g, 0, c[0], v), axis_slack(g, 1, c[1], v), axis_slack(g, 2, c[2], v)};
   return finish_slack(g, x, s);
+}
+
+std::string share_rows_problem(const ParticleCellShares& s) {
+  if (s.offset.empty()) return s.share.empty() ? "" : fmt::format("{} shares but no offsets", s.share.size());
+  if (s.offset.front() != 0) return fmt::format("offset[0] = {}: 0 expected", s.offset.front());
+  for (std::size_t r = 0; r + 1 < s.offset.size(); ++r)
+    if (s.offset[r + 1] <= s.offset[r])
+      return fmt::format("row {} holds no share (offset[{}] = {}, offset[{}] = {}): every row holds at least one", r,
+                         r, s.offset[r], r + 1, s.offset[r + 1]);
+  if (s.offset.back() != s.share.size())
+    return fmt::format("the last offset is {} but there are {} shares", s.offset.back(), s.share.size());
+  return "";
 }
 
 void compute_shares(const FluidGrid& g, std::span<const double> x, std::span<const double> y,

@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "slurry/core/vec3.hpp"
@@ -117,6 +118,11 @@ struct ParticleCellShares {
   }
   std::size_t particles() const { return offset.empty() ? 0 : offset.size() - 1; }
 };
+
+// What is wrong with rows read from outside (a checkpoint): "" where offset starts at 0, rises by
+// at least one share a row (every row holds at least its centre's cell; the padded loops below
+// read a row's first share) and ends at the number of shares; otherwise which row and why.
+std::string share_rows_problem(const ParticleCellShares& s);
 
 // The loops over the rows, without a branch on each row's length. A row holds 1 to 8 shares
 // (Table I: 1, 2, 3, 4 and more in 33, 44, 13, 8 and 2% of the rows, two neighbouring rows of a

@@ -170,6 +170,8 @@ struct CheckpointAccess {
                                       ar.current_group(), k, fraction[k], kDividedPoints));
         s.share[k] = {cell[k], static_cast<std::uint32_t>(points)};
       }
+      if (const std::string why = share_rows_problem(s); !why.empty())
+        throw Hdf5Error(fmt::format("{}: the cell share rows: {}", ar.current_group(), why));
     }
   }
 
