@@ -300,6 +300,26 @@ TEST(DividedVoidFraction, PointsBeyondAWallGiveTheirShareToTheCentreCell) {
   EXPECT_NEAR(psi[g.packed_index(0, 1, 2)] * vc / vp, 23.0 / 29.0, 1e-14);
 }
 
+bool same_shares(const std::vector<CellShare>& a, const std::vector<CellShare>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t m = 0; m < a.size(); ++m)
+    if (a[m].cell != b[m].cell || a[m].points != b[m].points) return false;
+  return true;
+}
+
+// The divided-shares tests' particles on the 60 x 45 x 90 um grid of 3 x 3 x 4 cells: radii small
+// and larger than a cell; centres across periodic faces, on faces, touching and beyond the walls
+// (draws three numbers from rng).
+constexpr double kSharesTestRadii[] = {2e-6, 7e-6, 14e-6, 25e-6};
+Vec3 shares_test_centre(int t, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> ux(-70e-6, 130e-6), uy(-50e-6, 100e-6), uz(-5e-6, 95e-6);
+  Vec3 x{ux(rng), uy(rng), uz(rng)};
+  if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
+  if (t % 11 == 0) x.z = 0.0;
+  if (t % 13 == 0) x.z = 90e-6;
+  return x;
+}
+
 TEST(DividedVoidFraction, SharesEqualPointByPointBinning) {
   // divided_shares finds the cells per axis (a fast path for the coupling); it must give exactly
   // the shares of binning the 29 points one by one with containing_cell (same cells, same order,
@@ -307,15 +327,10 @@ TEST(DividedVoidFraction, SharesEqualPointByPointBinning) {
   // cell faces, touching and beyond the walls.
   const FluidGrid g({60e-6, 45e-6, 90e-6}, {3, 3, 4});
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> ux(-70e-6, 130e-6), uy(-50e-6, 100e-6), uz(-5e-6, 95e-6);
-  const double radii[] = {2e-6, 7e-6, 14e-6, 25e-6};
   int checked = 0;
   for (int t = 0; t < 4000; ++t) {
-    const double R = radii[t % 4];
-    Vec3 x{ux(rng), uy(rng), uz(rng)};
-    if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
-    if (t % 11 == 0) x.z = 0.0;
-    if (t % 13 == 0) x.z = 90e-6;
+    const double R = kSharesTestRadii[t % 4];
+    const Vec3 x = shares_test_centre(t, rng);
     std::vector<CellShare> fast;
     divided_shares(g, x, R, fast);
     // Reference: the definition, point by point.
@@ -464,6 +479,18 @@ ParticleSet random_suspension(const Vec3& L, int n, std::uint64_t seed, double v
   return p;
 }
 
+// A simple-shear fluid (top wall velocity U) on a small grid, n random particles in it
+// (random_suspension), and their coupling: the set-up of several coupling tests.
+struct ShearedSuspension {
+  FluidSolver fluid;
+  ParticleSet p;
+  FluidParticleCoupling c;
+  ShearedSuspension(const Vec3& L, std::array<int, 3> cells, Vec3 U, int n, std::uint64_t seed, double velocity_scale)
+      : fluid(small_fluid(cells, L, U)), p(random_suspension(L, n, seed, velocity_scale)), c(fluid.grid(), fluid.params()) {
+    fluid.initialise_simple_shear();
+  }
+};
+
 // The fluid solver's own drag on its faces (fluid_solver.cpp: n beta_f (u_f - u_p,f), arithmetic
 // face means) and body force (face means), summed over the faces it solves, from the fields it
 // stores: an independent evaluation of what the fluid receives.
@@ -566,22 +593,12 @@ TEST(DividedVoidFraction, SlackPerAxisKeepsTheShares) {
   // small and larger than a cell, across periodic faces, on faces, touching and beyond the walls.
   const FluidGrid g({60e-6, 45e-6, 90e-6}, {3, 3, 4});
   std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> ux(-70e-6, 130e-6), uy(-50e-6, 100e-6), uz(-5e-6, 95e-6), u1(-1.0, 1.0);
-  const double radii[] = {2e-6, 7e-6, 14e-6, 25e-6};
-  auto same = [](const std::vector<CellShare>& a, const std::vector<CellShare>& b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t m = 0; m < a.size(); ++m)
-      if (a[m].cell != b[m].cell || a[m].points != b[m].points) return false;
-    return true;
-  };
+  std::uniform_real_distribution<double> u1(-1.0, 1.0);
   int positive = 0, moves = 0;
   double largest_axis_gain = 0;  // slack_e over the smallest of the three
   for (int t = 0; t < 4000; ++t) {
-    const double R = radii[t % 4];
-    Vec3 x{ux(rng), uy(rng), uz(rng)};
-    if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
-    if (t % 11 == 0) x.z = 0.0;
-    if (t % 13 == 0) x.z = 90e-6;
+    const double R = kSharesTestRadii[t % 4];
+    const Vec3 x = shares_test_centre(t, rng);
     std::vector<CellShare> plain;
     divided_shares(g, x, R, plain);
     const Vec3 slack = divided_shares_slack(g, x, R);
@@ -600,7 +617,7 @@ TEST(DividedVoidFraction, SlackPerAxisKeepsTheShares) {
                    f * slack.z * u1(rng)};
       std::vector<CellShare> moved;
       divided_shares(g, x + d, R, moved);
-      ASSERT_TRUE(same(plain, moved)) << t << " move " << k;
+      ASSERT_TRUE(same_shares(plain, moved)) << t << " move " << k;
       ++moves;
     }
   }
@@ -617,26 +634,16 @@ TEST(DividedVoidFraction, ReachPerSideKeepsTheSharesAndHoldsTheSlackBox) {
   // periodic faces, on faces, touching and beyond the walls.
   const FluidGrid g({60e-6, 45e-6, 90e-6}, {3, 3, 4});
   std::mt19937_64 rng(19);
-  std::uniform_real_distribution<double> ux(-70e-6, 130e-6), uy(-50e-6, 100e-6), uz(-5e-6, 95e-6), u1(0.0, 1.0);
-  const double radii[] = {2e-6, 7e-6, 14e-6, 25e-6};
-  auto same = [](const std::vector<CellShare>& a, const std::vector<CellShare>& b) {
-    if (a.size() != b.size()) return false;
-    for (std::size_t m = 0; m < a.size(); ++m)
-      if (a[m].cell != b[m].cell || a[m].points != b[m].points) return false;
-    return true;
-  };
+  std::uniform_real_distribution<double> u1(0.0, 1.0);
   int moves = 0, beyond_slack = 0;
   for (int t = 0; t < 4000; ++t) {
-    const double R = radii[t % 4];
-    Vec3 x{ux(rng), uy(rng), uz(rng)};
-    if (t % 7 == 0) x.x = 20e-6 * (t % 3);  // centre on a face
-    if (t % 11 == 0) x.z = 0.0;
-    if (t % 13 == 0) x.z = 90e-6;
+    const double R = kSharesTestRadii[t % 4];
+    const Vec3 x = shares_test_centre(t, rng);
     std::vector<CellShare> plain, fused;
     ShareReach reach{{-1, -1, -1}, {-1, -1, -1}};
     divided_shares(g, x, R, plain);
     divided_shares(g, x, R, fused, reach);
-    ASSERT_TRUE(same(plain, fused)) << t;
+    ASSERT_TRUE(same_shares(plain, fused)) << t;
     const ShareReach ref = divided_shares_reach(g, x, R);
     const Vec3 slack = divided_shares_slack(g, x, R);
     const double got[6] = {reach.below.x, reach.below.y, reach.below.z, reach.above.x, reach.above.y, reach.above.z};
@@ -658,7 +665,7 @@ TEST(DividedVoidFraction, ReachPerSideKeepsTheSharesAndHoldsTheSlackBox) {
       if (!box.holds(x + d)) continue;
       std::vector<CellShare> moved;
       divided_shares(g, x + d, R, moved);
-      ASSERT_TRUE(same(plain, moved)) << t << " move " << k;
+      ASSERT_TRUE(same_shares(plain, moved)) << t << " move " << k;
       ++moves;
       beyond_slack += std::abs(d.x) >= slack.x || std::abs(d.y) >= slack.y || std::abs(d.z) >= slack.z;
     }
@@ -670,13 +677,13 @@ TEST(DividedVoidFraction, ReachPerSideKeepsTheSharesAndHoldsTheSlackBox) {
 
 TEST(CouplingExchange, SharesKeptBetweenCouplingsEqualRecomputedShares) {
   // to_fluid keeps a particle's shares while it cannot have moved a point across a face
-  // (divided_shares_slack); they must equal the shares computed afresh, coupling after coupling,
+  // (divided_shares_reach); they must equal the shares computed afresh, coupling after coupling,
   // with particles moving slowly (rows kept), fast (rows recomputed), wrapped and re-sorted.
   const Vec3 L{120e-6, 90e-6, 150e-6};
-  FluidSolver fluid(small_fluid({4, 3, 5}, L, {0.01, 0, 0}));
-  fluid.initialise_simple_shear();
-  ParticleSet p = random_suspension(L, 200, 11, 1e-3);
-  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  ShearedSuspension set(L, {4, 3, 5}, {0.01, 0, 0}, 200, 11, 1e-3);
+  FluidSolver& fluid = set.fluid;
+  ParticleSet& p = set.p;
+  FluidParticleCoupling& c = set.c;
   std::mt19937_64 rng(3);
   std::normal_distribution<double> step(0.0, 1.0);
   const Box box = [&] {
@@ -938,11 +945,11 @@ TEST(CouplingExchange, BetaPerParticleIsTheDirectSumWhateverRadiiComeAndGo) {
   // directly), then the radii changed on the same rows: the same bits every time. A slot pointing
   // at another radius' table, or a table kept stale, fails it.
   const Vec3 L{240e-6, 200e-6, 300e-6};
-  FluidSolver fluid(small_fluid({8, 6, 10}, L, {0.01, 0.002, 0}));
-  fluid.initialise_simple_shear();
+  ShearedSuspension set(L, {8, 6, 10}, {0.01, 0.002, 0}, 9000, 41, 2e-3);
+  FluidSolver& fluid = set.fluid;
   const FluidGrid& g = fluid.grid();
-  ParticleSet p = random_suspension(L, 9000, 41, 2e-3);
-  FluidParticleCoupling c(g, fluid.params());
+  ParticleSet& p = set.p;
+  FluidParticleCoupling& c = set.c;
   // n beta per cell (Eq. 24) as to_fluid sums it: per chunk of rows (particle_chunks.hpp) in row
   // order, the chunks in order; a term scattered to the wrong cell fails it.
   std::vector<ParticleChunk> chunks;
@@ -1107,11 +1114,10 @@ TEST(CouplingBuoyancy, BuoyancyIsTheSumOverTheSharesOfTheStressDivergence) {
   // F_b = -V_p sum_c w_rc (div sigma)_c (Eq. 14's first term, the sampled effective stress
   // divergence), to the bit, on every row: rows of one to eight shares, in a sheared fluid whose
   // stress varies from cell to cell.
-  const Vec3 L{240e-6, 200e-6, 300e-6};
-  FluidSolver fluid(small_fluid({8, 6, 10}, L, {0.01, 0.002, 0}));
-  fluid.initialise_simple_shear();
-  ParticleSet p = random_suspension(L, 3000, 43, 2e-3);
-  FluidParticleCoupling c(fluid.grid(), fluid.params());
+  ShearedSuspension set({240e-6, 200e-6, 300e-6}, {8, 6, 10}, {0.01, 0.002, 0}, 3000, 43, 2e-3);
+  FluidSolver& fluid = set.fluid;
+  ParticleSet& p = set.p;
+  FluidParticleCoupling& c = set.c;
   for (int s = 0; s < 3; ++s) {
     c.to_fluid(p, fluid);
     fluid.step(1e-5);
