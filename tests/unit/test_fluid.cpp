@@ -1,5 +1,6 @@
 // Unit tests of the volume-averaged fluid solver (src/slurry/fluid): milliseconds each.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cmath>
 #include <cstring>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "slurry/core/error.hpp"
+#include "slurry/coupling/fluid_stress_sampling.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
 #include "slurry/fluid/fluid_vtk.hpp"
 #include "slurry/fluid/reference_solutions.hpp"
@@ -455,6 +457,63 @@ TEST(FluidOperators, FaceViscositiesGiveTheSameBits) {
   }
 }
 
+TEST(FluidThreads, ComponentsSideBySideGiveTheBitsOfOneThread) {
+  // A small grid on several threads runs the momentum predictor's three components (and the
+  // three stress divergences of the buoyancy) side by side (FluidGrid::components_side_by_side).
+  // Each component's arithmetic is that of one thread: every velocity, pressure and stress
+  // divergence entry must have the bits of a run on one thread, here through 8 steps of a
+  // driven flow with time-varying phase fields (convection on, so that every term is there).
+  const double dt = 1e-7, period = 40 * dt;
+  FluidParams prm = shear_params({6, 5, 9}, {60e-6, 50e-6, 90e-6}, 0.5);
+  prm.convection = true;
+  prm.gravity = {0.0, 0.0, -9.81};
+  const int threads_before = omp_get_max_threads();
+  auto run = [&](int threads, std::vector<Vec3>& div_stress) {
+    omp_set_num_threads(threads);
+    FluidSolver s(prm);
+    const FluidGrid& g = s.grid();
+    EXPECT_EQ(g.components_side_by_side(), threads > 1);
+    const std::size_t n = g.owned_cells();
+    std::vector<double> eps(n), beta(n);
+    std::vector<Vec3> up(n), fb(n);
+    for (int step = 0; step <= 8; ++step) {
+      const double t = step * dt;
+      for (int k = 0; k < g.nz(); ++k)
+        for (int j = 0; j < g.ny(); ++j)
+          for (int i = 0; i < g.nx(); ++i) {
+            const double x = g.cell_centre(0, i) / g.length(0), y = g.cell_centre(1, j) / g.length(1),
+                         z = g.cell_centre(2, k) / g.length(2);
+            const std::size_t c = g.packed_index(i, j, k);
+            eps[c] = 0.6 + 0.1 * std::sin(2 * M_PI * (x - t / period)) + 0.05 * std::sin(2 * M_PI * y) * std::cos(M_PI * z);
+            beta[c] = di_felice_low_re_drag_per_volume(1.0 - eps[c], kRadius, kEta);
+            up[c] = {0.3 * z, 0.05 * std::cos(2 * M_PI * x), 0.02 * std::sin(2 * M_PI * y)};
+            fb[c] = {1e3 * std::cos(2 * M_PI * y), 0.0, 5e2 * x};
+          }
+      s.set_phase_fields(eps, beta, up);
+      s.set_body_force(fb);
+      s.step(dt);
+    }
+    effective_stress_divergence(s, div_stress);
+    return s.fields();
+  };
+  std::vector<Vec3> div1, div2;
+  const FluidFields one = run(1, div1), two = run(2, div2);
+  omp_set_num_threads(threads_before);
+  std::size_t moving = 0;
+  for (int d = 0; d < 3; ++d) {
+    ASSERT_EQ(one.velocity[d].size(), two.velocity[d].size());
+    for (std::size_t P = 0; P < one.velocity[d].size(); ++P) {
+      moving += std::abs(one.velocity[d][P]) > 1e-6;
+      ASSERT_EQ(std::memcmp(&one.velocity[d][P], &two.velocity[d][P], sizeof(double)), 0) << "u_" << d << " at " << P;
+    }
+  }
+  EXPECT_GT(moving, one.velocity[0].size());  // a driven flow in more than one component
+  for (std::size_t P = 0; P < one.pressure.size(); ++P)
+    ASSERT_EQ(std::memcmp(&one.pressure[P], &two.pressure[P], sizeof(double)), 0) << "p at " << P;
+  ASSERT_EQ(div1.size(), div2.size());
+  for (std::size_t c = 0; c < div1.size(); ++c)
+    ASSERT_EQ(std::memcmp(&div1[c], &div2[c], sizeof(Vec3)), 0) << "div S* at cell " << c;
+}
 
 TEST(ViscousStress, StressDivergenceHasTheSameBitsAtEveryRegisterWidth) {
   // stress_divergence runs its loop at the run's register width (SSE2, AVX2, AVX-512: the

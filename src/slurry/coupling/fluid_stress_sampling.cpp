@@ -2,9 +2,12 @@
 
 #include <algorithm>
 
+#include <omp.h>
+
 #include "slurry/fluid/boundary_conditions.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
+#include "slurry/interactions/pair_forces.hpp"
 
 namespace slurry {
 
@@ -21,28 +24,44 @@ void effective_stress_divergence(const FluidSolver& fluid, std::vector<Vec3>& di
   fill_cell_halo(g, p);
   for (std::size_t P = 0; P < extra.size(); ++P)
     extra[P] = batchelor_green_viscosity(1.0 - eps[P], eta, prm.bg_D, prm.bg_F) - eta;  // Eq. (42)
-  // Mixture velocity u_v = eps u + phi u_p on the faces, Eq. (38).
+  // Mixture velocity u_v = eps u + phi u_p on the faces, Eq. (38), then div tau per component:
+  // the components side by side on a small grid (FluidGrid::components_side_by_side; each is
+  // the arithmetic of one thread). This runs at every coupling, between the particles' threaded
+  // passes (docs/performance.md, "Session 13").
   FaceVector mixture, divergence;
-  std::vector<double> eps_face(g.storage_size()), solid(g.storage_size()), solid_face(g.storage_size());
-  for (int d = 0; d < 3; ++d) {
-    solid = f.solid_velocity[d];
+  const int nz = g.nz();
+  const auto mixture_component = [&](int d) {
+    std::vector<double> solid = f.solid_velocity[d], eps_face(g.storage_size()), solid_face(g.storage_size());
     fill_cell_halo_linear(g, solid);
     cell_to_faces(g, d, eps, eps_face);
     cell_to_faces(g, d, solid, solid_face);
     mixture[d].resize(g.storage_size());
     for (std::size_t P = 0; P < eps_face.size(); ++P)
       mixture[d][P] = eps_face[P] * f.velocity[d][P] + (1.0 - eps_face[P]) * solid_face[P];
-  }
-  const int nz = g.nz();
-  for (int j = -1; j <= g.ny(); ++j)
-    for (int i = -1; i <= g.nx(); ++i) {
-      mixture[2][g.index(i, j, 0)] = 0.0;
-      mixture[2][g.index(i, j, nz)] = 0.0;
-    }
-  for (int d = 0; d < 3; ++d) {
+    if (d == 2)
+      for (int j = -1; j <= g.ny(); ++j)
+        for (int i = -1; i <= g.nx(); ++i) {
+          mixture[2][g.index(i, j, 0)] = 0.0;
+          mixture[2][g.index(i, j, nz)] = 0.0;
+        }
+  };
+  const auto divergence_component = [&](int d) {  // reads every component's mixture velocity
     divergence[d].assign(g.storage_size(), 0.0);
     stress_divergence(g, d, eta, extra, f.velocity, mixture, divergence[d]);
     g.fill_xy_halo(divergence[d]);
+  };
+  if (g.components_side_by_side()) {
+    (void)packed_pair_lanes();  // chosen once, before the threads read it (stress_divergence)
+#pragma omp parallel num_threads(std::min(3, omp_get_max_threads()))
+    {
+#pragma omp for schedule(dynamic, 1)
+      for (int d = 0; d < 3; ++d) mixture_component(d);
+#pragma omp for schedule(dynamic, 1)
+      for (int d = 0; d < 3; ++d) divergence_component(d);
+    }
+  } else {
+    for (int d = 0; d < 3; ++d) mixture_component(d);
+    for (int d = 0; d < 3; ++d) divergence_component(d);
   }
 
   div_stress.assign(g.owned_cells(), Vec3{});

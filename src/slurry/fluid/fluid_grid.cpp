@@ -5,6 +5,7 @@
 #include <string>
 
 #include <fmt/core.h>
+#include <omp.h>
 
 #include "slurry/core/error.hpp"
 
@@ -12,6 +13,10 @@ namespace slurry {
 
 namespace {
 constexpr std::size_t kParallelCells = 16384;
+}
+
+bool FluidGrid::components_side_by_side() const {
+  return !partitioned() && !parallel_ && !omp_in_parallel() && omp_get_max_threads() > 1;
 }
 
 FluidGrid::FluidGrid(Vec3 size, std::array<int, 3> cells) : n_(cells), L_{size.x, size.y, size.z} {

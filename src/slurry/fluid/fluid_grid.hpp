@@ -87,6 +87,12 @@ class FluidGrid {
   // Whether for_each, sum and max run on OpenMP threads (a grid of at least 16384 cells):
   // loops of their own (the pressure's line sweeps) follow the same rule.
   bool parallel() const { return parallel_; }
+  // Whether work that is independent per velocity component (the momentum predictor's three
+  // solves, the three stress divergences) may run the components side by side on OpenMP threads:
+  // a grid too small for threads inside its sweeps (not parallel()), whole on this rank (no
+  // collective call from a thread), outside any parallel region, with threads to spare. The
+  // per-component arithmetic is that of one thread: the same bits.
+  bool components_side_by_side() const;
 
   std::vector<double> make_field(double value = 0.0) const { return std::vector<double>(storage_, value); }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <fmt/core.h>
+#include <omp.h>
 
 #include "slurry/core/error.hpp"
 #include "slurry/domain/decomposition.hpp"
@@ -15,6 +16,7 @@
 #include "slurry/fluid/spectral_pressure_solver.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
+#include "slurry/interactions/pair_forces.hpp"
 
 namespace slurry {
 
@@ -114,7 +116,7 @@ FluidSolver::FluidSolver(const FluidParams& params, std::unique_ptr<PressureSolv
       if (e != d) face_mu_[d][e].assign(n, 0.0);
   divergence_.assign(n, 0.0);
   dp_.assign(n, 0.0);
-  work_.resize(n);
+  for (KrylovWork& w : work_) w.resize(n);
   for (int d = 0; d < 3; ++d) fill_velocity_halo(grid_, d, f_.velocity[d], 0.0, params_.top_wall_velocity[d]);
   update_phase_coefficients(1.0);
   update_mixture_velocity();
@@ -156,7 +158,7 @@ void FluidSolver::assemble() {
 
 std::vector<std::vector<double>*> FluidSolver::storage_arrays() {
   std::vector<std::vector<double>*> v = {&f_.void_fraction, &f_.void_fraction_old, &f_.pressure, &f_.drag_coefficient,
-                                         &eta_extra_, &mu_eff_, &divergence_, &dp_, &work_.r, &work_.z, &work_.p, &work_.q};
+                                         &eta_extra_, &mu_eff_, &divergence_, &dp_, &work_[0].r, &work_[0].z, &work_[0].p, &work_[0].q};
   for (FaceVector* fv : {&f_.solid_velocity, &f_.body_force, &f_.velocity, &eps_face_, &eps_face_old_, &drag_face_,
                          &solid_face_, &force_face_, &a_, &mixture_, &mass_flux_, &predicted_, &rhs_, &explicit_,
                          &scratch_, &inv_diag_, &coeff_})
@@ -453,71 +455,86 @@ void FluidSolver::update_mixture_velocity() {
     }
 }
 
+// Eq. (2) divided by eps_f^{n+1}, for velocity component d:
+//    (rho/dt + n beta/eps) u* - L(u*) = rho eps^n/eps^{n+1} u^n/dt - C^n/eps - grad p^n
+//        + [div tau - L](u^n) + rho g + f_b/eps + (n beta/eps) u_p
+// solved for u* = predicted_[d] by Jacobi-preconditioned CG (with its own work arrays, so that the
+// three components can run on three threads); its statistics in stats_.momentum[d].
+void FluidSolver::predict_component(int d, double dt) {
+  const FluidGrid& g = grid_;
+  const double rho = params_.density, eta = params_.viscosity;
+  const Vec3 top = params_.top_wall_velocity;
+  const std::size_t sd = g.stride(d);
+  const double hd = g.h(d);
+  stress_divergence(g, d, eta, eta_extra_, f_.velocity, mixture_, explicit_[d]);
+  momentum_face_viscosities(g, d, mu_eff_, face_mu_[d]);
+  implicit_viscous_term(g, d, mu_eff_, face_mu_[d], f_.velocity[d], scratch_[d]);
+  std::vector<double>& rhs = rhs_[d];
+  if (params_.convection) convective_term(g, d, rho, mass_flux_, f_.velocity, rhs);
+  const bool conv = params_.convection;
+  const std::vector<double>& u = f_.velocity[d];
+  const std::vector<double>& ef = eps_face_[d];
+  const std::vector<double>& eo = eps_face_old_[d];
+  const std::vector<double>& bf = drag_face_[d];
+  const std::vector<double>& up = solid_face_[d];
+  const std::vector<double>& fb = force_face_[d];
+  const std::vector<double>& p = f_.pressure;
+  const std::vector<double>& ex = explicit_[d];
+  const std::vector<double>& im = scratch_[d];
+  const double gd = params_.gravity[d];
+  const int kb = velocity_k_begin(g, d), ke = velocity_k_end(g, d);
+  g.for_each(kb, ke, [&](int, int, int, std::size_t P) {
+    const double conv_term = conv ? rhs[P] : 0.0;
+    const double ie = 1.0 / ef[P];
+    rhs[P] = rho * eo[P] * ie * u[P] / dt - conv_term * ie - (p[P] - p[P - sd]) / hd + (ex[P] - im[P]) +
+             rho * gd + fb[P] * ie + bf[P] * ie * up[P];
+    predicted_[d][P] = u[P];
+  });
+  add_wall_velocity_terms(g, d, mu_eff_, 0.0, top[d], rhs);
+
+  momentum_inverse_diagonal(g, d, mu_eff_, face_mu_[d], a_[d], inv_diag_[d]);
+  const std::vector<double>& a = a_[d];
+  const double scale = g.max(kb, ke, [&](int, int, int, std::size_t P) {
+    return std::max(std::abs(rhs[P]), std::abs(a[P] * u[P]));
+  });
+  auto apply = [&](std::vector<double>& x, std::vector<double>& q) {
+    apply_momentum_operator(g, d, mu_eff_, face_mu_[d], a_[d], x, q);
+  };
+  stats_.momentum[d] = preconditioned_cg(g, kb, ke, apply, inv_diag_[d], rhs, predicted_[d],
+                                         params_.momentum_tolerance * scale, params_.max_iterations, work_[d]);
+  if (stats_.momentum[d].converged) fill_velocity_halo(g, d, predicted_[d], 0.0, top[d]);
+}
+
 void FluidSolver::step(double dt) {
   if (!(std::isfinite(dt) && dt > 0))
     throw InputError("fluid.time_step", fmt::format("{:g}", dt), "a positive time step (s)");
   const FluidGrid& g = grid_;
-  const double rho = params_.density, eta = params_.viscosity;
   const Vec3 top = params_.top_wall_velocity;
 
   update_phase_coefficients(dt);
   update_mixture_velocity();  // with u^n and eps^{n+1}
   const std::size_t n = g.storage_size();
+  // 1. Predictor, Eq. (2), one velocity component at a time (predict_component). The three are
+  // independent (each reads u^n and p^n and writes its own arrays), so a small grid on several
+  // threads runs them side by side: its sweeps are too short for the threads inside them
+  // (FluidGrid::parallel), and the fluid step would otherwise be serial between the particles'
+  // threaded passes (docs/performance.md, "Session 13"). Each component's arithmetic is the same
+  // either way: the same bits.
   if (params_.convection)
     for (int d = 0; d < 3; ++d)
       for (std::size_t P = 0; P < n; ++P) mass_flux_[d][P] = eps_face_old_[d][P] * f_.velocity[d][P];
-
-  // 1. Predictor, Eq. (2) divided by eps_f^{n+1}:
-  //    (rho/dt + n beta/eps) u* - L(u*) = rho eps^n/eps^{n+1} u^n/dt - C^n/eps - grad p^n
-  //        + [div tau - L](u^n) + rho g + f_b/eps + (n beta/eps) u_p
-  for (int d = 0; d < 3; ++d) {
-    const std::size_t sd = g.stride(d);
-    const double hd = g.h(d);
-    stress_divergence(g, d, eta, eta_extra_, f_.velocity, mixture_, explicit_[d]);
-    momentum_face_viscosities(g, d, mu_eff_, face_mu_[d]);
-    implicit_viscous_term(g, d, mu_eff_, face_mu_[d], f_.velocity[d], scratch_[d]);
-    std::vector<double>& rhs = rhs_[d];
-    if (params_.convection) convective_term(g, d, rho, mass_flux_, f_.velocity, rhs);
-    const bool conv = params_.convection;
-    const std::vector<double>& u = f_.velocity[d];
-    const std::vector<double>& ef = eps_face_[d];
-    const std::vector<double>& eo = eps_face_old_[d];
-    const std::vector<double>& bf = drag_face_[d];
-    const std::vector<double>& up = solid_face_[d];
-    const std::vector<double>& fb = force_face_[d];
-    const std::vector<double>& p = f_.pressure;
-    const std::vector<double>& ex = explicit_[d];
-    const std::vector<double>& im = scratch_[d];
-    const double gd = params_.gravity[d];
-    g.for_each(velocity_k_begin(g, d), velocity_k_end(g, d), [&](int, int, int, std::size_t P) {
-      const double conv_term = conv ? rhs[P] : 0.0;
-      const double ie = 1.0 / ef[P];
-      rhs[P] = rho * eo[P] * ie * u[P] / dt - conv_term * ie - (p[P] - p[P - sd]) / hd + (ex[P] - im[P]) +
-               rho * gd + fb[P] * ie + bf[P] * ie * up[P];
-      predicted_[d][P] = u[P];
-    });
-    add_wall_velocity_terms(g, d, mu_eff_, 0.0, top[d], rhs);
+  if (g.components_side_by_side()) {  // the CG's reductions are then local
+    (void)packed_pair_lanes();  // chosen once, before the threads read it (stress_divergence)
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::min(3, omp_get_max_threads()))
+    for (int d = 0; d < 3; ++d) predict_component(d, dt);
+  } else {
+    for (int d = 0; d < 3; ++d) predict_component(d, dt);
   }
-  for (int d = 0; d < 3; ++d) {
-    const int kb = velocity_k_begin(g, d), ke = velocity_k_end(g, d);
-    momentum_inverse_diagonal(g, d, mu_eff_, face_mu_[d], a_[d], inv_diag_[d]);
-    const std::vector<double>& rhs = rhs_[d];
-    const std::vector<double>& a = a_[d];
-    const std::vector<double>& u = f_.velocity[d];
-    const double scale = g.max(kb, ke, [&](int, int, int, std::size_t P) {
-      return std::max(std::abs(rhs[P]), std::abs(a[P] * u[P]));
-    });
-    auto apply = [&](std::vector<double>& x, std::vector<double>& q) {
-      apply_momentum_operator(g, d, mu_eff_, face_mu_[d], a_[d], x, q);
-    };
-    stats_.momentum[d] = preconditioned_cg(g, kb, ke, apply, inv_diag_[d], rhs, predicted_[d],
-                                           params_.momentum_tolerance * scale, params_.max_iterations, work_);
+  for (int d = 0; d < 3; ++d)  // the first component (in x, y, z order) that failed, as one after the other
     if (!stats_.momentum[d].converged)
       throw RuntimeFailure(fmt::format("fluid momentum solve (component {}) did not converge: residual {:g} > {:g} "
                                        "after {} iterations", "xyz"[d], stats_.momentum[d].residual,
                                        stats_.momentum[d].threshold, stats_.momentum[d].iterations));
-    fill_velocity_halo(g, d, predicted_[d], 0.0, top[d]);
-  }
 
   // 2. Projection: div( eps/a grad dp ) = div(eps_f u*) + (eps^{n+1} - eps^n)/dt, Eq. (1).
   double flux_scale = 0.0;

@@ -121,6 +121,7 @@ class FluidSolver {
  private:
   void update_phase_coefficients(double dt);
   void update_mixture_velocity();
+  void predict_component(int d, double dt);  // Eq. (2) for u*_d (step's stage 1)
   void assemble();  // a brick: the whole velocity and pressure into whole_ on every rank
   std::vector<std::vector<double>*> storage_arrays();  // every grid-sized array, in one order
 
@@ -142,7 +143,7 @@ class FluidSolver {
   FaceVector a_, mixture_, mass_flux_, predicted_, rhs_, explicit_, scratch_, inv_diag_, coeff_;
   std::array<FaceVector, 3> face_mu_;  // per velocity component: momentum_face_viscosities (viscous_stress.hpp)
   std::vector<double> divergence_, dp_;
-  KrylovWork work_;
+  std::array<KrylovWork, 3> work_;  // the momentum CG's, one per component (storage_arrays lists the first)
   std::vector<double> assemble_buf_;  // assemble()'s whole-grid reduction buffer
   friend struct CheckpointAccess;  // sim/simulation_checkpoint.cpp: save/restore the whole state
 };

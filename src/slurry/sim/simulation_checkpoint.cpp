@@ -144,7 +144,9 @@ struct CheckpointAccess {
       face_vector(ar, "coeff", s.coeff_);
       ar.array("divergence", s.divergence_);
       ar.array("dp", s.dp_);
-      ar.group("krylov", [&] { krylov(ar, s.work_); });
+      // The momentum CG's work arrays carry nothing from one step to the next (cg_start sets them):
+      // the first component's, as the file has always held one set.
+      ar.group("krylov", [&] { krylov(ar, s.work_[0]); });
     });
   }
 
