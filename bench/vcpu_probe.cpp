@@ -11,10 +11,18 @@
 // What: on each CPU of the affinity mask in turn (pinned), then on all at once (one thread per
 // CPU): a triad a = b + s c over a working set that fits the L2 (256 KiB) and one that does not
 // (8 MiB), in GB/s, and an arithmetic loop of 16 independent multiply-adds, in Gflop/s.
-//   build/default/vcpu_probe            the table and the slowest/fastest ratios
+// Then, for the first two CPUs, the cost of handing data over between them (session 13): each
+// writes its own block of B bytes (as a thread's kick-drift writes its rows), both meet at a
+// spinning barrier, each reads the other's block (as the pair pass reads the partners in the
+// other thread's rows), both meet again; the microseconds per round against the same writes and
+// reads of one's own block on one CPU. The difference is what a threaded step pays per step for
+// the rows the two threads share (docs/performance.md, "Session 13: what two cores pay for the
+// rows they share").
+//   build/default/vcpu_probe            the table, the slowest/fastest ratios, the hand-over
 #include <sched.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -85,6 +93,71 @@ Rates measure(int cpu) {
   return r;
 }
 
+// Two threads meeting: a counter and a generation, spinning (as core/team_barrier.hpp).
+struct SpinBarrier {
+  std::atomic<int> count{0}, generation{0};
+  void arrive_and_wait() {
+    const int g = generation.load(std::memory_order_acquire);
+    if (count.fetch_add(1, std::memory_order_acq_rel) == 1) {
+      count.store(0, std::memory_order_relaxed);
+      generation.store(g + 1, std::memory_order_release);
+    } else {
+      while (generation.load(std::memory_order_acquire) == g) {
+      }
+    }
+  }
+};
+
+// Adds 1e-9 to each of the n doubles (the writes), then their sum in four chains (the reads).
+void write_block(double* v, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) v[i] += 1e-9;
+}
+double read_block(const double* v, std::size_t n) {
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  for (std::size_t i = 0; i + 4 <= n; i += 4) {
+    s0 += v[i];
+    s1 += v[i + 1];
+    s2 += v[i + 2];
+    s3 += v[i + 3];
+  }
+  return s0 + s1 + s2 + s3;
+}
+
+// Microseconds per round of the hand-over (above) of `bytes` each way between CPUs a and b, and
+// of the same writes and reads of its own block on CPU a alone.
+std::pair<double, double> hand_over(int a, int b, std::size_t bytes) {
+  const std::size_t n = bytes / sizeof(double);
+  constexpr int kRounds = 4000;
+  std::vector<double> block_a(n + 64, 1.0), block_b(n + 64, 1.0);  // apart by more than a line
+  double* blocks[2] = {block_a.data(), block_b.data()};
+  SpinBarrier meet;
+  double sink[2] = {0, 0};
+  const auto side = [&](int t) {
+    pin_to(t == 0 ? a : b);
+    for (int r = 0; r < kRounds; ++r) {
+      write_block(blocks[t], n);
+      meet.arrive_and_wait();
+      sink[t] += read_block(blocks[1 - t], n);
+      meet.arrive_and_wait();
+    }
+  };
+  const double t0 = now();
+  std::thread other(side, 1);
+  side(0);
+  other.join();
+  const double shared = (now() - t0) / kRounds * 1e6;
+  pin_to(a);
+  const double t1 = now();
+  for (int r = 0; r < kRounds; ++r) {
+    write_block(blocks[0], n);
+    sink[0] += read_block(blocks[0], n);
+  }
+  const double local = (now() - t1) / kRounds * 1e6;
+  volatile double keep = sink[0] + sink[1];
+  (void)keep;
+  return {shared, local};
+}
+
 }  // namespace
 
 int main() {
@@ -121,5 +194,14 @@ int main() {
   };
   std::printf("slowest / fastest CPU, together: L2 triad %.2f, 8 MiB triad %.2f, arithmetic %.2f\n",
               ratio(together, &Rates::l2), ratio(together, &Rates::l3), ratio(together, &Rates::flops));
+  if (cpus.size() >= 2) {
+    std::printf("hand-over between CPUs %d and %d, us per round (each writes its block, reads the other's):\n",
+                cpus[0], cpus[1]);
+    for (const std::size_t kib : {4, 16, 36, 72}) {
+      const auto [shared, local] = hand_over(cpus[0], cpus[1], kib << 10);
+      std::printf("  %3zu KiB each way: %7.2f us (one CPU, its own block: %6.2f us; the hand-over costs %6.2f us)\n",
+                  kib, shared, local, shared - local);
+    }
+  }
   return 0;
 }
