@@ -18,7 +18,8 @@
 // reads of one's own block on one CPU. The difference is what a threaded step pays per step for
 // the rows the two threads share (docs/performance.md, "Session 13: what two cores pay for the
 // rows they share").
-//   build/default/vcpu_probe            the table, the slowest/fastest ratios, the hand-over
+//   build/default/vcpu_probe            the table, the hand-over, then (the last line, which
+//                                       bench/compare/run quotes) the slowest/fastest ratios
 #include <sched.h>
 
 #include <algorithm>
@@ -192,8 +193,6 @@ int main() {
     }
     return hi > 0 ? lo / hi : 0.0;
   };
-  std::printf("slowest / fastest CPU, together: L2 triad %.2f, 8 MiB triad %.2f, arithmetic %.2f\n",
-              ratio(together, &Rates::l2), ratio(together, &Rates::l3), ratio(together, &Rates::flops));
   if (cpus.size() >= 2) {
     std::printf("hand-over between CPUs %d and %d, us per round (each writes its block, reads the other's):\n",
                 cpus[0], cpus[1]);
@@ -203,5 +202,7 @@ int main() {
                   kib, shared, local, shared - local);
     }
   }
+  std::printf("slowest / fastest CPU, together: L2 triad %.2f, 8 MiB triad %.2f, arithmetic %.2f\n",
+              ratio(together, &Rates::l2), ratio(together, &Rates::l3), ratio(together, &Rates::flops));
   return 0;
 }
