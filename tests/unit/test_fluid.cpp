@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <array>
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -513,6 +514,29 @@ TEST(FluidThreads, ComponentsSideBySideGiveTheBitsOfOneThread) {
   ASSERT_EQ(div1.size(), div2.size());
   for (std::size_t c = 0; c < div1.size(); ++c)
     ASSERT_EQ(std::memcmp(&div1[c], &div2[c], sizeof(Vec3)), 0) << "div S* at cell " << c;
+}
+
+TEST(FluidThreads, AFailingComponentIsRethrownAfterTheRegion) {
+  // An exception may not leave an OpenMP region (std::terminate): for_components catches each
+  // and rethrows the lowest component's, the one that one after the other would throw first.
+  const FluidGrid g({60e-6, 50e-6, 90e-6}, {6, 5, 9});
+  const int threads_before = omp_get_max_threads();
+  for (const int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    EXPECT_EQ(g.components_side_by_side(), threads > 1);
+    std::atomic<int> ran{0};
+    try {
+      g.for_components([&](int d) {
+        ++ran;
+        if (d >= 1) throw RuntimeFailure("component " + std::to_string(d));
+      });
+      ADD_FAILURE() << "no exception with " << threads << " threads";
+    } catch (const RuntimeFailure& e) {
+      EXPECT_STREQ(e.what(), "component 1") << threads << " threads";
+    }
+    EXPECT_EQ(ran.load(), threads > 1 ? 3 : 2) << threads << " threads";
+  }
+  omp_set_num_threads(threads_before);
 }
 
 TEST(ViscousStress, StressDivergenceHasTheSameBitsAtEveryRegisterWidth) {

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 
-#include <omp.h>
-
 #include "slurry/fluid/boundary_conditions.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
@@ -50,19 +48,9 @@ void effective_stress_divergence(const FluidSolver& fluid, std::vector<Vec3>& di
     stress_divergence(g, d, eta, extra, f.velocity, mixture, divergence[d]);
     g.fill_xy_halo(divergence[d]);
   };
-  if (g.components_side_by_side()) {
-    (void)packed_pair_lanes();  // chosen once, before the threads read it (stress_divergence)
-#pragma omp parallel num_threads(std::min(3, omp_get_max_threads()))
-    {
-#pragma omp for schedule(dynamic, 1)
-      for (int d = 0; d < 3; ++d) mixture_component(d);
-#pragma omp for schedule(dynamic, 1)
-      for (int d = 0; d < 3; ++d) divergence_component(d);
-    }
-  } else {
-    for (int d = 0; d < 3; ++d) mixture_component(d);
-    for (int d = 0; d < 3; ++d) divergence_component(d);
-  }
+  (void)packed_pair_lanes();  // chosen before any thread reads it (stress_divergence)
+  g.for_components(mixture_component);
+  g.for_components(divergence_component);
 
   div_stress.assign(g.owned_cells(), Vec3{});
   for (int k = 0; k < nz; ++k)

@@ -20,8 +20,12 @@
 // is not cut, the local periodic image. Its sums and maxima are reduced over the ranks. The
 // stencils reach one layer, so one halo layer is enough. A grid made by the constructor is
 // whole: the exchanges are the local periodic copies and the reductions are local.
+#include <omp.h>
+
+#include <algorithm>
 #include <array>
 #include <cstddef>
+#include <exception>
 #include <limits>
 #include <vector>
 
@@ -93,6 +97,29 @@ class FluidGrid {
   // collective call from a thread), outside any parallel region, with threads to spare. The
   // per-component arithmetic is that of one thread: the same bits.
   bool components_side_by_side() const;
+  // fn(d) for the velocity components d = 0, 1, 2: side by side on the team where
+  // components_side_by_side(), else one after the other. An exception cannot leave an OpenMP
+  // region: each is caught, and the lowest component's rethrown after it (the one that one
+  // after the other would have thrown). Callers of stress_divergence choose packed_pair_lanes()
+  // before (the threads then only read it).
+  template <class Fn>
+  void for_components(Fn&& fn) const {
+    if (!components_side_by_side()) {
+      for (int d = 0; d < 3; ++d) fn(d);
+      return;
+    }
+    std::exception_ptr failed[3];
+#pragma omp parallel for schedule(dynamic, 1) num_threads(std::min(3, omp_get_max_threads()))
+    for (int d = 0; d < 3; ++d) {
+      try {
+        fn(d);
+      } catch (...) {
+        failed[d] = std::current_exception();
+      }
+    }
+    for (const std::exception_ptr& e : failed)
+      if (e) std::rethrow_exception(e);
+  }
 
   std::vector<double> make_field(double value = 0.0) const { return std::vector<double>(storage_, value); }
 

@@ -6,7 +6,6 @@
 #include <string>
 
 #include <fmt/core.h>
-#include <omp.h>
 
 #include "slurry/core/error.hpp"
 #include "slurry/domain/decomposition.hpp"
@@ -523,13 +522,8 @@ void FluidSolver::step(double dt) {
   if (params_.convection)
     for (int d = 0; d < 3; ++d)
       for (std::size_t P = 0; P < n; ++P) mass_flux_[d][P] = eps_face_old_[d][P] * f_.velocity[d][P];
-  if (g.components_side_by_side()) {  // the CG's reductions are then local
-    (void)packed_pair_lanes();  // chosen once, before the threads read it (stress_divergence)
-#pragma omp parallel for schedule(dynamic, 1) num_threads(std::min(3, omp_get_max_threads()))
-    for (int d = 0; d < 3; ++d) predict_component(d, dt);
-  } else {
-    for (int d = 0; d < 3; ++d) predict_component(d, dt);
-  }
+  (void)packed_pair_lanes();  // chosen before any thread reads it (stress_divergence)
+  g.for_components([&](int d) { predict_component(d, dt); });  // side by side: the CG's reductions are local
   for (int d = 0; d < 3; ++d)  // the first component (in x, y, z order) that failed, as one after the other
     if (!stats_.momentum[d].converged)
       throw RuntimeFailure(fmt::format("fluid momentum solve (component {}) did not converge: residual {:g} > {:g} "

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -891,19 +892,25 @@ int lanes_from_environment() {
   }
   throw InputError("SLURRY_SIMD", v, "one of auto (the widest this CPU has), avx512, avx2, sse2");
 }
-int g_packed_lanes = 0;  // 0: not chosen yet
+// 0: not chosen yet. Atomic because threads read it (the fluid's stress divergence on a team,
+// FluidGrid::for_components); two first calls at once would both store the same choice.
+std::atomic<int> g_packed_lanes{0};
 }  // namespace
 
 int packed_pair_lanes() {
-  if (g_packed_lanes == 0) g_packed_lanes = lanes_from_environment();
-  return g_packed_lanes;
+  int lanes = g_packed_lanes.load(std::memory_order_relaxed);
+  if (lanes == 0) {
+    lanes = lanes_from_environment();
+    g_packed_lanes.store(lanes, std::memory_order_relaxed);
+  }
+  return lanes;
 }
 
 void set_packed_pair_lanes(int lanes) {
   if (!packed_pair_lanes_available(lanes))
     throw InputError("packed pair lanes", std::to_string(lanes),
                      "2, or 4 where the CPU has AVX2, or 8 where it has AVX-512F and DQ");
-  g_packed_lanes = lanes;
+  g_packed_lanes.store(lanes, std::memory_order_relaxed);
 }
 
 bool packed_pair_lanes_available(int lanes) {
