@@ -156,6 +156,34 @@ Iterations compare_solvers(std::array<int, 3> cells, Vec3 size, unsigned seed, d
   return it;
 }
 
+// Convergence is judged on the true residual b - A x, not on the CG's recurrence (which drifts
+// from it by rounding): cg_confirm accepts x only where max |b - A x| meets the threshold, and
+// otherwise hands the true residual back to the iteration.
+TEST(PressureCg, ConvergenceIsConfirmedOnTheTrueResidual) {
+  const FluidGrid g({1.0, 1.0, 1.0}, {4, 4, 8});
+  std::mt19937 rng(5);
+  const Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
+  std::vector<double> x = random_rhs(g, rng), ax = g.make_field(0.0), b = g.make_field(0.0);
+  auto apply = [&](std::vector<double>& p, std::vector<double>& q) { apply_negative_poisson(g, c, p, q); };
+  std::vector<double> xc = x;
+  apply(xc, ax);
+  const std::size_t off = g.index(2, 1, 5);
+  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { b[P] = ax[P] + (P == off ? 2e-12 : 0.0); });
+  KrylovWork w;
+  w.resize(g.storage_size());
+  KrylovStats st;
+  const std::vector<double> x_before = x;
+  const double off_by = b[off] - ax[off];  // 2e-12 as b holds it (|A x| ~ 10: ulps of 2e-15)
+  ASSERT_NEAR(off_by, 2e-12, 2e-14);
+  EXPECT_FALSE(cg_confirm(g, 0, g.nz(), apply, b, x, 1e-12, w, st));  // one cell 2e-12 off
+  EXPECT_EQ(st.residual, off_by);  // the same A x (the same operator, the same bits)
+  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) {  // the true residual, to go on from
+    EXPECT_EQ(w.r[P], b[P] - ax[P]) << P;
+  });
+  EXPECT_TRUE(cg_confirm(g, 0, g.nz(), apply, b, x, 3e-12, w, st));
+  EXPECT_EQ(x, x_before);  // x itself is never changed
+}
+
 TEST(PressureLinePcg, SolvesTheJacobiProblemsOnTheTableIGrid) {
   // Measured: c in [0.2, 1): Jacobi 104 iterations, lines 85, lines + planes 46, spectral 22;
   // c in [0.99, 1) (nearly uniform): 98, 80, 43, 5.

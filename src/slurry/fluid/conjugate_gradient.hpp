@@ -4,7 +4,7 @@
 // apply(p, q): q = A p on the unknowns (it may fill p's halo first); the preconditioner a
 // callable (preconditioned_cg_with) or the inverse diagonal (preconditioned_cg, Jacobi). Unknowns
 // are the owned (i, j) and k in [k_begin, k_end); entries outside stay untouched. Stopping: max|b - A x| <= threshold (the max norm, because mass
-// conservation is judged cell by cell). Dot products and norms go through FluidGrid::sum/max,
+// conservation is judged cell by cell), on the true residual (cg_confirm). Dot products and norms go through FluidGrid::sum/max,
 // i.e. through the global reductions.
 #include <algorithm>
 #include <cmath>
@@ -60,6 +60,26 @@ bool cg_advance(const FluidGrid& g, int k_begin, int k_end, Apply& apply, double
   return true;
 }
 
+// The recurrence's residual (r -= alpha q) drifts from b - A x by rounding over the iterations, so
+// it may meet the threshold while b - A x is still a few ulps above it (seen on long threaded
+// solves: 1.0071e-12 against 1.0061e-12). Convergence is confirmed on the true residual, computed
+// as cg_start does (x copied into w.z, which the next preconditioning overwrites; A x into w.q,
+// which the next step overwrites): true, st.residual its max-norm, where it meets the threshold;
+// otherwise the iteration goes on from it (w.r = b - A x: residual replacement). One operator
+// application per solve; x is not changed, so a solve that is confirmed keeps its bits.
+template <class Apply>
+bool cg_confirm(const FluidGrid& g, int k_begin, int k_end, Apply& apply, const std::vector<double>& b,
+                const std::vector<double>& x, double threshold, KrylovWork& w, KrylovStats& st) {
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.z[c] = x[c]; });
+  apply(w.z, w.q);
+  const double true_residual =
+      g.max(k_begin, k_end, [&](int, int, int, std::size_t c) { return std::abs(b[c] - w.q[c]); });
+  st.residual = true_residual;
+  if (true_residual <= threshold) return true;
+  g.for_each(k_begin, k_end, [&](int, int, int, std::size_t c) { w.r[c] = b[c] - w.q[c]; });
+  return false;
+}
+
 // PCG with any symmetric positive definite preconditioner M: precondition(r, z) sets z = M^-1 r on
 // the unknowns and returns the global sum of r z over them (collective on a brick, like
 // FluidGrid::sum). The pressure's z-line preconditioner (line_pressure_solver.hpp) and the Jacobi
@@ -76,7 +96,7 @@ KrylovStats preconditioned_cg_with(const FluidGrid& g, int k_begin, int k_end, A
   for (st.iterations = 1; st.iterations <= max_iterations; ++st.iterations) {
     if (!(rz > 0) || !std::isfinite(rz)) break;  // M not SPD on r, or NaN: not converged
     if (!cg_advance(g, k_begin, k_end, apply, rz, x, w, st)) break;  // breakdown (or NaN): not converged
-    if (st.residual <= threshold) {
+    if (st.residual <= threshold && cg_confirm(g, k_begin, k_end, apply, b, x, threshold, w, st)) {
       st.converged = true;
       return st;
     }
