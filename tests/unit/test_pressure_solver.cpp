@@ -2,10 +2,12 @@
 // line_pressure_solver.hpp, spectral_pressure_solver.hpp): the z-line- and the x-y-spectral-
 // preconditioned CG against the Jacobi one. Milliseconds.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <initializer_list>
 #include <random>
 #include <string>
@@ -21,6 +23,16 @@ namespace {
 
 using Coefficients = std::array<std::vector<double>, 3>;
 
+// Draws into f's owned cells in storage order, one thread: g.for_each runs on the OpenMP threads
+// on a parallel() grid, where one shared generator would be a data race and the draws would
+// differ from run to run (they did, until session 13: the threaded-grid test's problems changed).
+template <class Draw>
+void fill_owned_in_order(const FluidGrid& g, std::vector<double>& f, Draw&& draw) {
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) f[g.index(i, j, k)] = draw(k);
+}
+
 // Face coefficients uniform in [lo, hi) on every owned face, 0 on the wall faces (k = 0 and
 // k = nz of w), halo filled as FluidSolver fills it (periodic x, y).
 Coefficients random_coefficients(const FluidGrid& g, std::mt19937& rng, double lo, double hi) {
@@ -28,7 +40,7 @@ Coefficients random_coefficients(const FluidGrid& g, std::mt19937& rng, double l
   Coefficients c;
   for (int d = 0; d < 3; ++d) {
     c[d] = g.make_field(0.0);
-    g.for_each(0, g.nz(), [&](int, int, int k, std::size_t P) { c[d][P] = d == 2 && k == 0 ? 0.0 : u(rng); });
+    fill_owned_in_order(g, c[d], [&](int k) { return d == 2 && k == 0 ? 0.0 : u(rng); });
     g.fill_xy_halo(c[d]);
   }
   return c;
@@ -51,7 +63,7 @@ Coefficients closed_column_coefficients(const FluidGrid& g, std::mt19937& rng) {
 std::vector<double> random_rhs(const FluidGrid& g, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<double> f = g.make_field(0.0);
-  g.for_each(0, g.nz(), [&](int, int, int, std::size_t P) { f[P] = u(rng); });
+  fill_owned_in_order(g, f, [&](int) { return u(rng); });
   remove_mean(g, f);
   return f;
 }
@@ -215,6 +227,31 @@ TEST(PressureLinePcg, SolvesTheJacobiProblemsOnAThreadedGrid) {
   const Iterations it = compare_solvers({32, 32, 20}, {1.0, 1.0, 0.6}, 13u);
   EXPECT_LE(it.lines_planes, it.jacobi);
   EXPECT_LT(it.spectral, it.lines_planes);
+}
+
+// A threaded grid's solves are the same bits every time for a given team: FluidGrid::sum adds the
+// threads' partials in thread order. (With `reduction(+)` libgomp added them in the order the
+// threads arrived: on 3 threads 29 of 30 solves of this problem differed.)
+TEST(PressureLinePcg, ThreadedSolvesRepeatToTheBit) {
+  const FluidGrid g({1.0, 1.0, 0.6}, {32, 32, 20});
+  ASSERT_TRUE(g.parallel());
+  std::mt19937 rng(13u);
+  const Coefficients c = random_coefficients(g, rng, 0.2, 1.0);
+  const std::vector<double> f = random_rhs(g, rng);
+  const int threads_before = omp_get_max_threads();
+  for (const int threads : {2, 3, 4}) {
+    omp_set_num_threads(threads);
+    JacobiPcgPressureSolver jacobi;
+    const Solved first = solve_with(jacobi, g, c, f, 1e-12 * max_abs(g, f));
+    ASSERT_TRUE(first.stats.converged);
+    for (int again = 0; again < 5; ++again) {
+      const Solved next = solve_with(jacobi, g, c, f, 1e-12 * max_abs(g, f));
+      ASSERT_EQ(next.stats.iterations, first.stats.iterations) << threads << " threads, solve " << again + 2;
+      ASSERT_EQ(std::memcmp(next.x.data(), first.x.data(), first.x.size() * sizeof(double)), 0)
+          << threads << " threads, solve " << again + 2;
+    }
+  }
+  omp_set_num_threads(threads_before);
 }
 
 // M^-1 (M r) = r to round-off: the Thomas factorisation is exact.

@@ -176,7 +176,11 @@ class FluidGrid {
 
   // Global sum / maximum of fn(i, j, k, idx) over owned i, j and k in [k_begin, k_end): a brick
   // reduces over the ranks (collective: every brick calls it, with its own range). Each thread
-  // adds its rows' terms in row order into its own partial (the reduction's).
+  // adds its rows' terms in row order into its own partial; the partials are then added in
+  // thread order, not with `reduction(+)`, whose libgomp combines them in the order the threads
+  // arrive: with three or more threads the CG's sums, hence its iterates, changed from run to
+  // run (session 13: 29 different pressure solutions in 30 solves of one problem on 3 threads).
+  // The static schedule gives each thread the same rows for a given team size: the same bits.
   template <class Fn>
   double sum(int k_begin, int k_end, Fn&& fn) const {
     const int nyl = n_[1];
@@ -189,9 +193,17 @@ class FluidGrid {
         for (int j = 0; j < nyl; ++j) row(j, k, s);
       return global_sum(s);
     }
-#pragma omp parallel for collapse(2) schedule(static) reduction(+ : s)
-    for (int k = k_begin; k < k_end; ++k)
-      for (int j = 0; j < nyl; ++j) row(j, k, s);
+    constexpr int kPad = 8;  // one cache line per thread's partial
+    std::vector<double> partial(static_cast<std::size_t>(omp_get_max_threads()) * kPad, 0.0);
+#pragma omp parallel
+    {
+      double acc = 0.0;
+#pragma omp for collapse(2) schedule(static) nowait
+      for (int k = k_begin; k < k_end; ++k)
+        for (int j = 0; j < nyl; ++j) row(j, k, acc);
+      partial[static_cast<std::size_t>(omp_get_thread_num()) * kPad] = acc;
+    }
+    for (std::size_t t = 0; t < partial.size(); t += kPad) s += partial[t];
     return global_sum(s);
   }
   template <class Fn>
