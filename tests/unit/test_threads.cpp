@@ -7,10 +7,12 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
 #include "slurry/app/bench_systems.hpp"
+#include "slurry/core/parallel.hpp"
 #include "slurry/sim/simulation.hpp"
 
 using namespace slurry;
@@ -195,4 +197,40 @@ TEST(RunSteps, ResolvedFluidBitIdenticalToStep) {
       return;
     }
   FAIL() << "no cfd-dem bench system";
+}
+
+// ordered_totals (core/parallel.hpp): each thread's contiguous block summed in order, the blocks
+// added in thread order. On values whose sum depends on the order of additions (1e16 and small
+// terms), the totals must be that exact sum for every team size, in every repetition.
+TEST(Threads, OrderedTotalsAreTheBlocksInThreadOrder) {
+  const std::size_t n = 3 * kParallelThreshold + 17;
+  std::vector<double> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = i % 97 == 0 ? (i % 2 ? 1e16 : -1e16) : 0.25 + 1e-3 * static_cast<double>(i % 13);
+  const int threads_before = omp_get_max_threads();
+  for (const int team : {1, 2, 3, 4}) {
+    omp_set_num_threads(team);
+    std::array<double, 2> expected{};
+    for (int t = 0; t < team; ++t) {
+      std::array<double, 2> block{};
+      for (std::size_t i = n * t / team; i < n * (t + 1) / team; ++i) {
+        block[0] += v[i];
+        block[1] += 2.0 * v[i];
+      }
+      expected[0] += block[0];
+      expected[1] += block[1];
+    }
+    for (int again = 0; again < 20; ++again) {
+      const std::array<double, 2> got = ordered_totals<2>(n, [&](std::size_t i, double* acc) {
+        acc[0] += v[i];
+        acc[1] += 2.0 * v[i];
+      });
+      ASSERT_EQ(got[0], expected[0]) << team << " threads, repetition " << again;
+      ASSERT_EQ(got[1], expected[1]) << team << " threads, repetition " << again;
+    }
+  }
+  omp_set_num_threads(threads_before);
+  // Below the threshold: one block, in order.
+  double serial = 0;
+  for (std::size_t i = 0; i < 100; ++i) serial += v[i];
+  EXPECT_EQ((ordered_totals<1>(100, [&](std::size_t i, double* acc) { acc[0] += v[i]; })[0]), serial);
 }

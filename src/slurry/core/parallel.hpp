@@ -2,11 +2,38 @@
 // OpenMP loops over particles run in parallel only above this many particles: below it the
 // fork/join and barrier costs exceed the work (measured: a 300-particle case ran 10x slower on
 // 2 threads of a loaded machine than on 1).
+#include <omp.h>
+
+#include <array>
 #include <cstddef>
+#include <vector>
 
 namespace slurry {
 inline constexpr std::size_t kParallelThreshold = 2048;
+
+// Totals of K doubles over the items [0, n): body(i, acc) adds item i's terms into acc[0 .. K).
+// On the team (n >= kParallelThreshold) each thread sums its contiguous block in item order, and
+// the blocks' totals are added in thread order: the same bits in every run with the same team.
+// `reduction(+)` does not give that (libgomp adds the threads' partials in the order they
+// arrive: with three or more threads a total changes from run to run in its last bits).
+template <std::size_t K, class Body>
+std::array<double, K> ordered_totals(std::size_t n, Body&& body) {
+  const bool team = n >= kParallelThreshold;
+  std::vector<std::array<double, K>> partial(team ? static_cast<std::size_t>(omp_get_max_threads()) : 1);
+#pragma omp parallel if (team)
+  {
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num());
+    const std::size_t size = static_cast<std::size_t>(omp_get_num_threads());
+    std::array<double, K> acc{};
+    for (std::size_t i = n * t / size; i < n * (t + 1) / size; ++i) body(i, acc.data());
+    partial[t] = acc;  // the team is never larger than omp_get_max_threads()
+  }
+  std::array<double, K> total{};
+  for (const std::array<double, K>& a : partial)
+    for (std::size_t k = 0; k < K; ++k) total[k] += a[k];
+  return total;
 }
+}  // namespace slurry
 
 namespace slurry {
 // Threads a run uses unless told: all cores, except for small systems where the per-step

@@ -623,9 +623,8 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
     ++steps_accumulated_;
     return {};
   }
-  double dx = 0, dy = 0, dz = 0, bx = 0, by = 0, bz = 0, lx = 0, ly = 0, lz = 0;
-#pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz, bx, by, bz, lx, ly, lz) if (n >= kParallelThreshold)
-  for (std::size_t r = 0; r < n; ++r) {
+  // The totals in thread order (ordered_totals): the same bits every run.
+  const std::array<double, 9> t = ordered_totals<9>(n, [&](std::size_t r, double* acc) {  // drag, buoyancy, torque
     const Vec3 fd = beta_[r] * (particle_fluid_velocity(r) - p.velocity(r));  // Eq. (18)
     const Vec3 fb = particle_buoyancy(r);
     p.fx[r] += fd.x + fb.x;
@@ -634,27 +633,27 @@ Vec3 FluidParticleCoupling::add_to_particles(ParticleSet& p, const FluidSolver& 
     drag_sum_[0][r] += fd.x;
     drag_sum_[1][r] += fd.y;
     drag_sum_[2][r] += fd.z;
-    dx += fd.x;
-    dy += fd.y;
-    dz += fd.z;
-    bx += fb.x;
-    by += fb.y;
-    bz += fb.z;
+    acc[0] += fd.x;
+    acc[1] += fd.y;
+    acc[2] += fd.z;
+    acc[3] += fb.x;
+    acc[4] += fb.y;
+    acc[5] += fb.z;
     if (stokes_torque) {
       const double a = p.radius[r];
       const Vec3 l = (torque_coeff * a * a * a) * (omega_fluid_[r] - p.angular_velocity(r));
       p.tx[r] += l.x;
       p.ty[r] += l.y;
       p.tz[r] += l.z;
-      lx += l.x;
-      ly += l.y;
-      lz += l.z;
+      acc[6] += l.x;
+      acc[7] += l.y;
+      acc[8] += l.z;
     }
-  }
+  });
   ++steps_accumulated_;
-  buoyancy_total_ = {bx, by, bz};
-  torque_total_ = {lx, ly, lz};
-  return {dx, dy, dz};
+  buoyancy_total_ = {t[3], t[4], t[5]};
+  torque_total_ = {t[6], t[7], t[8]};
+  return {t[0], t[1], t[2]};
 }
 
 double FluidParticleCoupling::exchange_residual() const {

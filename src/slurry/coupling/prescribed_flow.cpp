@@ -47,15 +47,13 @@ void PrescribedShearFlow::update_drag_coefficients_rows(const ParticleSet& p, st
 Vec3 PrescribedShearFlow::add_forces(ParticleSet& p, const std::vector<double>& beta) const {
   const std::size_t n = p.owned();
   const bool gravity = g_.x != 0 || g_.y != 0 || g_.z != 0;
-  double dx = 0, dy = 0, dz = 0;
-#pragma omp parallel for schedule(static) reduction(+ : dx, dy, dz) if (n >= kParallelThreshold)
-  for (std::size_t i = 0; i < n; ++i) {
+  const std::array<double, 3> t = ordered_totals<3>(n, [&](std::size_t i, double* acc) {  // the same bits every run
     const Vec3 f = add_force_on(p, beta, i, gravity);
-    dx += f.x;
-    dy += f.y;
-    dz += f.z;
-  }
-  return {dx, dy, dz};
+    acc[0] += f.x;
+    acc[1] += f.y;
+    acc[2] += f.z;
+  });
+  return {t[0], t[1], t[2]};
 }
 
 void PrescribedShearFlow::add_forces_rows(ParticleSet& p, const std::vector<double>& beta, std::size_t lo,

@@ -986,15 +986,17 @@ void add_wall_forces(ParticleSet& p, const InteractionModel& model, const Box& b
   (void)flow;  // sphere-wall lubrication uses the velocity relative to the wall (docs/physics.md)
   const std::size_t n = candidates.size();
   const double Lz = box.L.z;
-  double fbx = 0, fby = 0, fbz = 0, ftx = 0, fty = 0, ftz = 0;
-  long contacts = 0;
-#pragma omp parallel for schedule(static) reduction(+ : fbx, fby, fbz, ftx, fty, ftz, contacts) if (n >= kParallelThreshold)
-  for (std::size_t q = 0; q < n; ++q)
-    wall_forces_on(p, model, Lz, wall_velocity, dt, candidates[q], fbx, fby, fbz, ftx, fty, ftz, contacts);
+  // The walls' totals (the output's wall stress) in thread order: the same bits every run.
+  const std::array<double, 7> t = ordered_totals<7>(n, [&](std::size_t q, double* acc) {
+    long contacts = 0;
+    wall_forces_on(p, model, Lz, wall_velocity, dt, candidates[q], acc[0], acc[1], acc[2], acc[3], acc[4], acc[5],
+                   contacts);
+    acc[6] += static_cast<double>(contacts);  // a count: exact in a double
+  });
   if (tally) {
-    tally->force_bottom = {fbx, fby, fbz};
-    tally->force_top = {ftx, fty, ftz};
-    tally->contacts = contacts;
+    tally->force_bottom = {t[0], t[1], t[2]};
+    tally->force_top = {t[3], t[4], t[5]};
+    tally->contacts = static_cast<long>(t[6]);
   }
 }
 
