@@ -139,6 +139,23 @@ TEST(FluidPoiseuille, SecondOrderConvergence) {
   }
 }
 
+// A smooth, time-dependent void fraction whose total is conserved (a travelling wave of the given
+// period plus a fixed 3-D pattern), its Di Felice drag, and a moving solid phase (uz_amplitude
+// sin(2 pi y) across the walls), on every cell at time t.
+void travelling_wave_phase(const FluidGrid& g, double t, double period, double uz_amplitude, std::vector<double>& eps,
+                           std::vector<double>& beta, std::vector<Vec3>& up) {
+  for (int k = 0; k < g.nz(); ++k)
+    for (int j = 0; j < g.ny(); ++j)
+      for (int i = 0; i < g.nx(); ++i) {
+        const double x = g.cell_centre(0, i) / g.length(0), y = g.cell_centre(1, j) / g.length(1),
+                     z = g.cell_centre(2, k) / g.length(2);
+        const std::size_t c = g.packed_index(i, j, k);
+        eps[c] = 0.6 + 0.1 * std::sin(2 * M_PI * (x - t / period)) + 0.05 * std::sin(2 * M_PI * y) * std::cos(M_PI * z);
+        beta[c] = di_felice_low_re_drag_per_volume(1.0 - eps[c], kRadius, kEta);
+        up[c] = {0.3 * z, 0.05 * std::cos(2 * M_PI * x), uz_amplitude * std::sin(2 * M_PI * y)};
+      }
+}
+
 // A smooth, time-dependent void fraction whose total is conserved (a travelling wave plus a
 // fixed 3-D pattern), a moving solid phase and drag: Eq. (1) must hold cell by cell each step.
 TEST(FluidContinuity, MassConservedEveryStepWithTimeVaryingVoidFraction) {
@@ -149,18 +166,7 @@ TEST(FluidContinuity, MassConservedEveryStepWithTimeVaryingVoidFraction) {
   const std::size_t n = g.owned_cells();
   std::vector<double> eps(n), beta(n);
   std::vector<Vec3> up(n);
-  auto fill = [&](double t) {
-    for (int k = 0; k < g.nz(); ++k)
-      for (int j = 0; j < g.ny(); ++j)
-        for (int i = 0; i < g.nx(); ++i) {
-          const double x = g.cell_centre(0, i) / g.length(0), y = g.cell_centre(1, j) / g.length(1),
-                       z = g.cell_centre(2, k) / g.length(2);
-          const std::size_t c = g.packed_index(i, j, k);
-          eps[c] = 0.6 + 0.1 * std::sin(2 * M_PI * (x - t / period)) + 0.05 * std::sin(2 * M_PI * y) * std::cos(M_PI * z);
-          beta[c] = di_felice_low_re_drag_per_volume(1.0 - eps[c], kRadius, kEta);
-          up[c] = {0.3 * z, 0.05 * std::cos(2 * M_PI * x), 0.0};
-        }
-  };
+  auto fill = [&](double t) { travelling_wave_phase(g, t, period, 0.0, eps, beta, up); };
   fill(0.0);
   s.set_phase_fields(eps, beta, up);
   const double deps_dt = 0.1 * 2 * M_PI / period;  // the scale of d eps/dt
@@ -478,18 +484,12 @@ TEST(FluidThreads, ComponentsSideBySideGiveTheBitsOfOneThread) {
     std::vector<double> eps(n), beta(n);
     std::vector<Vec3> up(n), fb(n);
     for (int step = 0; step <= 8; ++step) {
-      const double t = step * dt;
+      travelling_wave_phase(g, step * dt, period, 0.02, eps, beta, up);
       for (int k = 0; k < g.nz(); ++k)
         for (int j = 0; j < g.ny(); ++j)
-          for (int i = 0; i < g.nx(); ++i) {
-            const double x = g.cell_centre(0, i) / g.length(0), y = g.cell_centre(1, j) / g.length(1),
-                         z = g.cell_centre(2, k) / g.length(2);
-            const std::size_t c = g.packed_index(i, j, k);
-            eps[c] = 0.6 + 0.1 * std::sin(2 * M_PI * (x - t / period)) + 0.05 * std::sin(2 * M_PI * y) * std::cos(M_PI * z);
-            beta[c] = di_felice_low_re_drag_per_volume(1.0 - eps[c], kRadius, kEta);
-            up[c] = {0.3 * z, 0.05 * std::cos(2 * M_PI * x), 0.02 * std::sin(2 * M_PI * y)};
-            fb[c] = {1e3 * std::cos(2 * M_PI * y), 0.0, 5e2 * x};
-          }
+          for (int i = 0; i < g.nx(); ++i)
+            fb[g.packed_index(i, j, k)] = {1e3 * std::cos(2 * M_PI * g.cell_centre(1, j) / g.length(1)), 0.0,
+                                           5e2 * g.cell_centre(0, i) / g.length(0)};
       s.set_phase_fields(eps, beta, up);
       s.set_body_force(fb);
       s.step(dt);
