@@ -194,14 +194,18 @@ class FluidGrid {
       return global_sum(s);
     }
     constexpr int kPad = 8;  // one cache line per thread's partial
-    std::vector<double> partial(static_cast<std::size_t>(omp_get_max_threads()) * kPad, 0.0);
+    // Kept by the calling thread (no allocation per sum); the team writes it through `part`
+    // (inside the region `partial` would name each thread's own buffer).
+    thread_local std::vector<double> partial;
+    partial.assign(static_cast<std::size_t>(omp_get_max_threads()) * kPad, 0.0);
+    double* const part = partial.data();
 #pragma omp parallel
     {
       double acc = 0.0;
 #pragma omp for collapse(2) schedule(static) nowait
       for (int k = k_begin; k < k_end; ++k)
         for (int j = 0; j < nyl; ++j) row(j, k, acc);
-      partial[static_cast<std::size_t>(omp_get_thread_num()) * kPad] = acc;
+      part[static_cast<std::size_t>(omp_get_thread_num()) * kPad] = acc;
     }
     for (std::size_t t = 0; t < partial.size(); t += kPad) s += partial[t];
     return global_sum(s);

@@ -40,13 +40,6 @@ struct KickArrays {
         inv_mass(p.inv_mass.data()), inv_inertia(p.inv_inertia.data()) {}
 };
 
-// The static block of `team` threads' share of n items that thread t takes (as schedule(static)
-// would, up to where the remainder goes).
-inline std::array<std::size_t, 2> static_block(std::size_t n, int t, int team) {
-  return {n * static_cast<std::size_t>(t) / static_cast<std::size_t>(team),
-          n * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(team)};
-}
-
 // v += dt/2 F/m, omega += dt/2 T/I for the particles [lo, hi) (one thread's rows in
 // Simulation::steps' team).
 inline void half_kick_rows(ParticleSet& p, double dt, std::size_t lo, std::size_t hi) {
