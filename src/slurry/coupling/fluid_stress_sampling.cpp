@@ -5,7 +5,6 @@
 #include "slurry/fluid/boundary_conditions.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
-#include "slurry/interactions/pair_forces.hpp"
 
 namespace slurry {
 
@@ -26,16 +25,18 @@ void effective_stress_divergence(const FluidSolver& fluid, std::vector<Vec3>& di
   // the components side by side on a small grid (FluidGrid::components_side_by_side; each is
   // the arithmetic of one thread). This runs at every coupling, between the particles' threaded
   // passes (docs/performance.md, "Session 13").
-  FaceVector mixture, divergence;
+  FaceVector mixture, divergence, eps_face, solid_face;
+  FaceVector solid = f.solid_velocity;  // its halo filled below (the fields' own may be stale)
   const int nz = g.nz();
   const auto mixture_component = [&](int d) {
-    std::vector<double> solid = f.solid_velocity[d], eps_face(g.storage_size()), solid_face(g.storage_size());
-    fill_cell_halo_linear(g, solid);
-    cell_to_faces(g, d, eps, eps_face);
-    cell_to_faces(g, d, solid, solid_face);
+    fill_cell_halo_linear(g, solid[d]);
+    eps_face[d].resize(g.storage_size());
+    solid_face[d].resize(g.storage_size());
+    cell_to_faces(g, d, eps, eps_face[d]);
+    cell_to_faces(g, d, solid[d], solid_face[d]);
     mixture[d].resize(g.storage_size());
-    for (std::size_t P = 0; P < eps_face.size(); ++P)
-      mixture[d][P] = eps_face[P] * f.velocity[d][P] + (1.0 - eps_face[P]) * solid_face[P];
+    for (std::size_t P = 0; P < eps_face[d].size(); ++P)
+      mixture[d][P] = eps_face[d][P] * f.velocity[d][P] + (1.0 - eps_face[d][P]) * solid_face[d][P];
     if (d == 2)
       for (int j = -1; j <= g.ny(); ++j)
         for (int i = -1; i <= g.nx(); ++i) {
@@ -48,7 +49,6 @@ void effective_stress_divergence(const FluidSolver& fluid, std::vector<Vec3>& di
     stress_divergence(g, d, eta, extra, f.velocity, mixture, divergence[d]);
     g.fill_xy_halo(divergence[d]);
   };
-  (void)packed_pair_lanes();  // chosen before any thread reads it (stress_divergence)
   g.for_components(mixture_component);
   g.for_components(divergence_component);
 

@@ -100,8 +100,7 @@ class FluidGrid {
   // fn(d) for the velocity components d = 0, 1, 2: side by side on the team where
   // components_side_by_side(), else one after the other. An exception cannot leave an OpenMP
   // region: each is caught, and the lowest component's rethrown after it (the one that one
-  // after the other would have thrown). Callers of stress_divergence choose packed_pair_lanes()
-  // before (the threads then only read it).
+  // after the other would have thrown).
   template <class Fn>
   void for_components(Fn&& fn) const {
     if (!components_side_by_side()) {

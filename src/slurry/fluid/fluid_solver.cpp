@@ -15,7 +15,6 @@
 #include "slurry/fluid/spectral_pressure_solver.hpp"
 #include "slurry/fluid/mixture_viscosity.hpp"
 #include "slurry/fluid/viscous_stress.hpp"
-#include "slurry/interactions/pair_forces.hpp"
 
 namespace slurry {
 
@@ -522,7 +521,6 @@ void FluidSolver::step(double dt) {
   if (params_.convection)
     for (int d = 0; d < 3; ++d)
       for (std::size_t P = 0; P < n; ++P) mass_flux_[d][P] = eps_face_old_[d][P] * f_.velocity[d][P];
-  (void)packed_pair_lanes();  // chosen before any thread reads it (stress_divergence)
   g.for_components([&](int d) { predict_component(d, dt); });  // side by side: the CG's reductions are local
   for (int d = 0; d < 3; ++d)  // the first component (in x, y, z order) that failed, as one after the other
     if (!stats_.momentum[d].converged)
