@@ -9,10 +9,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "slurry/app/bench_systems.hpp"
+#include "slurry/core/cpu_budget.hpp"
 #include "slurry/core/parallel.hpp"
+#include "slurry/core/team_barrier.hpp"
 #include "slurry/sim/simulation.hpp"
 
 using namespace slurry;
@@ -233,4 +237,40 @@ TEST(Threads, OrderedTotalsAreTheBlocksInThreadOrder) {
   double serial = 0;
   for (std::size_t i = 0; i < 100; ++i) serial += v[i];
   EXPECT_EQ((ordered_totals<1>(100, [&](std::size_t i, double* acc) { acc[0] += v[i]; })[0]), serial);
+}
+
+// core/cpu_budget.hpp: the CPUs a quota leaves, rounded up; no quota, no number.
+TEST(CpuBudget, CgroupQuotasGiveTheirCpusRoundedUp) {
+  EXPECT_EQ(cpus_of_cgroup_v2("200000 100000"), 2);
+  EXPECT_EQ(cpus_of_cgroup_v2("150000 100000"), 2);
+  EXPECT_EQ(cpus_of_cgroup_v2("50000 100000"), 1);
+  EXPECT_EQ(cpus_of_cgroup_v2("max 100000"), std::nullopt);
+  EXPECT_EQ(cpus_of_cgroup_v2(""), std::nullopt);
+  EXPECT_EQ(cpus_of_cgroup_v2("2e5 100000"), std::nullopt);
+  EXPECT_EQ(cpus_of_cgroup_v1(300000, 100000), 3);
+  EXPECT_EQ(cpus_of_cgroup_v1(-1, 100000), std::nullopt);
+  EXPECT_EQ(cpus_of_cgroup_v1(100000, 0), std::nullopt);
+  EXPECT_GE(usable_cpus(), 1);
+  EXPECT_LE(usable_cpus(), std::max(1, omp_get_num_procs()));
+}
+
+TEST(CpuBudget, MoreThreadsThanCpusAreWarnedOfByName) {
+  EXPECT_EQ(oversubscription_warning(2, 2), "");
+  EXPECT_EQ(oversubscription_warning(1, 4), "");
+  const std::string w = oversubscription_warning(4, 2);
+  EXPECT_NE(w.find("4 threads (--threads or OMP_NUM_THREADS)"), std::string::npos) << w;
+  EXPECT_NE(w.find("can use 2 CPU(s)"), std::string::npos) << w;
+  EXPECT_NE(w.find("use --threads 2 or fewer"), std::string::npos) << w;
+}
+
+// A waiter yields its CPU after a few pauses when the team outnumbers the CPUs, whatever
+// OMP_WAIT_POLICY says (4 threads on 2 CPUs ran granular 30x slower than 2 with the active
+// policy's millisecond of spinning); otherwise the policy decides.
+TEST(CpuBudget, TheBarrierSpinsBrieflyWhenTheTeamOutnumbersTheCpus) {
+  EXPECT_EQ(TeamBarrier::spin_budget("active", 4, 2), 16u);
+  EXPECT_EQ(TeamBarrier::spin_budget(nullptr, 3, 2), 16u);
+  EXPECT_EQ(TeamBarrier::spin_budget("active", 2, 2), 1u << 15);
+  EXPECT_EQ(TeamBarrier::spin_budget("ACTIVE", 2, 8), 1u << 15);
+  EXPECT_EQ(TeamBarrier::spin_budget(nullptr, 2, 2), 1u << 11);
+  EXPECT_EQ(TeamBarrier::spin_budget("passive", 2, 2), 16u);
 }

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -20,6 +21,7 @@
 #include "slurry/app/bench_systems.hpp"
 #include "slurry/app/commands.hpp"
 #include "slurry/core/comm.hpp"
+#include "slurry/core/cpu_budget.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/interactions/pair_forces.hpp"
 #include "slurry/sim/simulation.hpp"
@@ -346,7 +348,7 @@ void add_bench_command(CLI::App& app) {
                   "suspension), cfd-dem, cfd-dem-table1 (default: all but cfd-dem-table1)");
   cmd->add_flag("--quick", o->quick, "short schedules (the whole set in under a minute on 2 cores)");
   cmd->add_flag("--json", o->json, "machine-readable output (one object per system in a list, or one object)");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)")
+  cmd->add_option("--threads", o->threads, "OpenMP threads (default: OMP_NUM_THREADS, else all the CPUs this process can use)")
       ->check(CLI::Range(1, 4096));
   cmd->add_option("--steps", o->steps, "timed steps (overrides the system's schedule)")->check(CLI::Range(1, 1000000000));
   cmd->add_option("--pre-steps", o->pre_steps, "untimed pre-shear steps (overrides the system's schedule)")
@@ -364,7 +366,12 @@ void add_bench_command(CLI::App& app) {
     // Several MPI ranks: each runs its brick of every system; rank 0 reports.
     const Comm& comm = Comm::world();
     if (!comm.root()) std::cout.setstate(std::ios::failbit);
+    // By default OMP_NUM_THREADS, else the CPUs this process can use (fewer than the cores where a
+    // container or batch system sets a CPU quota: core/cpu_budget.hpp).
     if (o->threads > 0) omp_set_num_threads(o->threads);
+    else if (!std::getenv("OMP_NUM_THREADS")) omp_set_num_threads(usable_cpus());
+    if (const std::string w = oversubscription_warning(omp_get_max_threads(), usable_cpus()); comm.root() && !w.empty())
+      std::cerr << "slurry: WARNING: " << w << "\n";
     const std::size_t n = o->particles > 0 ? o->particles : bench::kReferenceParticles;
     const auto systems = select(bench::standard_systems(n), o->names);
     if (!o->write_lammps.empty()) {
@@ -377,9 +384,9 @@ void add_bench_command(CLI::App& app) {
       return;
     }
     if (!o->json)
-      std::cout << fmt::format("slurry bench: {}{} thread(s) of {} cores{}; pair kernel {} lanes ({})\n\n",
+      std::cout << fmt::format("slurry bench: {}{} thread(s) of {} usable CPUs{}; pair kernel {} lanes ({})\n\n",
                                comm.distributed() ? fmt::format("{} MPI ranks x ", comm.size()) : "", omp_get_max_threads(),
-                               omp_get_num_procs(), o->quick ? ", quick schedules" : "", packed_pair_lanes(),
+                               usable_cpus(), o->quick ? ", quick schedules" : "", packed_pair_lanes(),
                                packed_pair_lanes() == 8 ? "AVX-512" : packed_pair_lanes() == 4 ? "AVX2" : "SSE2");
     auto list = nlohmann::json::array();
     for (const auto& s : systems) {

@@ -11,6 +11,7 @@
 #include "slurry/analysis/scales.hpp"
 #include "slurry/app/commands.hpp"
 #include "slurry/core/case.hpp"
+#include "slurry/core/cpu_budget.hpp"
 #include "slurry/core/parallel.hpp"
 #include "slurry/sim/simulation.hpp"
 
@@ -98,7 +99,9 @@ void print_text(const CaseScales& s, const Case& c) {
 nlohmann::json measure_throughput(const Case& c, long steps, int threads) {
   const CaseScales s = compute_scales(c);
   // The threads `slurry run` would use (or --threads).
-  omp_set_num_threads(threads > 0 ? threads : default_run_threads(s.n_particles, omp_get_num_procs()));
+  omp_set_num_threads(threads > 0 ? threads : default_run_threads(s.n_particles, usable_cpus()));
+  if (const std::string w = oversubscription_warning(omp_get_max_threads(), usable_cpus()); !w.empty())
+    std::cerr << "slurry: WARNING: " << w << "\n";
   const auto t_build = std::chrono::steady_clock::now();
   Simulation sim(c, Simulation::make_packing(c));
   const double build_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_build).count();

@@ -27,7 +27,7 @@ void add_run_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "run one case (without CASE: the built-in demo case, about a minute)");
   cmd->add_option("case", o->file, "case file (TOML)");
   cmd->add_option("--set", o->sets, "override a key: --set particles.friction=0 (repeatable)");
-  cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--threads", o->threads, "OpenMP threads (default: all the CPUs this process can use, its affinity mask and CPU quota; fewer for small systems)")->check(CLI::Range(1, 4096));
   cmd->add_option("--out", o->out, "output folder (default: the case's run.output)");
   cmd->add_flag("--force", o->force, "run even if the time step is above the critical one");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");

@@ -11,6 +11,7 @@
 #include "slurry/app/commands.hpp"
 #include "slurry/campaign/sweep.hpp"
 #include "slurry/campaign/sweep_runner.hpp"
+#include "slurry/core/cpu_budget.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/io/atomic_file.hpp"
 
@@ -118,7 +119,7 @@ void add_sweep_command(CLI::App& app) {
         changed = fmt::format("{} holds a run of a different case ({})", r.c.run.output, diff);
     }
 
-    const int cores = available_cores();
+    const int cores = usable_cpus();  // its affinity mask and CPU quota (core/cpu_budget.hpp)
     if (o->threads > cores)
       throw InputError("--threads", std::to_string(o->threads), fmt::format("at most the {} cores available", cores));
     const int most = std::max(1, cores / o->threads);

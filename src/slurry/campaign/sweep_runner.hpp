@@ -34,9 +34,6 @@ struct SweepOutcome {
 SweepOutcome run_sweep(const SweepSpec& spec, const std::vector<SweepRun>& runs, const std::vector<RunState>& states,
                        const SweepRunnerOptions& options, std::ostream& log);
 
-// The processors this process may use (its CPU affinity).
-int available_cores();
-
 // Spawns argv (argv[0] a path, or looked up in PATH when it has no '/'), waits, returns the exit
 // status (128 + signal when killed; 127 if it could not start).
 int spawn_and_wait(const std::vector<std::string>& argv);

@@ -47,7 +47,7 @@ std::array<double, K> ordered_totals(std::size_t n, Body&& body) {
 }  // namespace slurry
 
 namespace slurry {
-// Threads a run uses unless told: all cores, except for small systems where the per-step
+// Threads a run uses unless told: all `cores` (usable_cpus()), except for small systems where the per-step
 // synchronisation costs more than the work (below ~1000 particles per thread).
 inline int default_run_threads(std::size_t n_particles, int cores) {
   const int by_size = static_cast<int>(n_particles / 1000);

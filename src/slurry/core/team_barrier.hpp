@@ -13,7 +13,8 @@
 // (more threads than free cores) still makes progress instead of burning the core the late
 // thread needs. How long it spins first follows OMP_WAIT_POLICY as libgomp reads it: "active"
 // about a millisecond, unset about 50 us, "passive" (what ./run sets) a few pause instructions
-// (a pause is 20-30 ns here). Memory: arrive (acq_rel) and the generation's release/acquire order every
+// (a pause is 20-30 ns here); with more threads than the process has CPUs (core/cpu_budget.hpp) a
+// few pauses whatever the policy, since the thread waited for is then often not running at all. Memory: arrive (acq_rel) and the generation's release/acquire order every
 // thread's writes before the barrier before every thread's reads after it, like omp barrier.
 //
 // Copying or moving gives a fresh barrier (it holds no state between uses).
@@ -21,6 +22,8 @@
 #include <cstdlib>
 #include <strings.h>
 #include <thread>
+
+#include "slurry/core/cpu_budget.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -43,21 +46,27 @@ class TeamBarrier {
       generation_.store(g + 1, std::memory_order_release);
       return;
     }
+    const unsigned budget = spins_before_yield(team);
     for (unsigned spins = 0; generation_.load(std::memory_order_acquire) == g; ++spins) {
-      if (spins < spins_before_yield()) pause();
+      if (spins < budget) pause();
       else std::this_thread::yield();
     }
   }
 
+  // Pauses a waiter spins before it yields its CPU: by OMP_WAIT_POLICY (`policy`, may be null),
+  // and a few only when the team has more threads than `cpus`.
+  static unsigned spin_budget(const char* policy, int team, int cpus) {
+    if (team > cpus) return 16u;
+    if (policy && strcasecmp(policy, "active") == 0) return 1u << 15;
+    if (policy && strcasecmp(policy, "passive") == 0) return 16u;
+    return 1u << 11;
+  }
+
  private:
-  static unsigned spins_before_yield() {
-    static const unsigned n = [] {
-      const char* w = std::getenv("OMP_WAIT_POLICY");
-      if (w && (strcasecmp(w, "active") == 0)) return 1u << 15;
-      if (w && (strcasecmp(w, "passive") == 0)) return 16u;
-      return 1u << 11;
-    }();
-    return n;
+  static unsigned spins_before_yield(int team) {
+    static const char* const policy = std::getenv("OMP_WAIT_POLICY");
+    static const int cpus = usable_cpus();
+    return spin_budget(policy, team, cpus);
   }
   static void pause() {
 #if defined(__SSE2__)

@@ -12,6 +12,7 @@
 
 #include "slurry/analysis/scales.hpp"
 #include "slurry/core/comm.hpp"
+#include "slurry/core/cpu_budget.hpp"
 #include "slurry/core/error.hpp"
 #include "slurry/core/parallel.hpp"
 #include "slurry/fluid/fluid_solver.hpp"
@@ -88,20 +89,23 @@ bool finite_sample(const StressSample& s) {
 
 RunResult run_case(const Case& c, const RunOptions& opt) {
   const CaseScales scales = compute_scales(c);
-  // Threads: as asked; by default all cores, except for small systems where the per-step
-  // synchronisation costs more than the work (below ~1000 particles per thread).
+  // Threads: as asked; by default all the CPUs the process can use (core/cpu_budget.hpp), except
+  // for small systems where the per-step synchronisation costs more than the work (below ~1000
+  // particles per thread).
   // On several ranks the cores of a node are shared among its ranks.
   const Comm& comm = Comm::world();
   if (opt.threads > 0) omp_set_num_threads(opt.threads);
   else
     omp_set_num_threads(default_run_threads(scales.n_particles / static_cast<std::size_t>(comm.size()),
-                                            std::max(1, omp_get_num_procs() / comm.local_size())));
+                                            std::max(1, usable_cpus() / comm.local_size())));
   // Distributed runs (docs/mpi.md): every rank runs the loop on its brick and holds the same
   // (globally reduced) samples; rank 0 alone writes (VTK frames and checkpoints: the particles
   // gathered to it, in the one-rank layout, so that a checkpoint continues on any rank count).
   const bool root = comm.root();
 
   check_time_step(c, scales, opt.force);
+  if (const std::string w = oversubscription_warning(omp_get_max_threads(), usable_cpus()); root && !w.empty())
+    std::cerr << "slurry: WARNING: " << w << "\n";
   if (const std::string w = damping_number_warning(scales); root && !w.empty()) std::cerr << "slurry: WARNING: " << w << "\n";
 
   // Everything that can refuse the case (or the checkpoint it continues) happens before the
