@@ -238,6 +238,8 @@ BenchResult run_system(const bench::BenchSystem& sys, const BenchOptions& o) {
                                        r.max_overlap, r.shear_stress));
     }
   }
+  // A speed measured with more threads than CPUs says more about the waits than about the code.
+  if (const std::string w = oversubscription_warning(r.threads, usable_cpus()); !w.empty()) r.warnings.push_back(w);
   return r;
 }
 
@@ -370,8 +372,6 @@ void add_bench_command(CLI::App& app) {
     // container or batch system sets a CPU quota: core/cpu_budget.hpp).
     if (o->threads > 0) omp_set_num_threads(o->threads);
     else if (!std::getenv("OMP_NUM_THREADS")) omp_set_num_threads(usable_cpus());
-    if (const std::string w = oversubscription_warning(omp_get_max_threads(), usable_cpus()); comm.root() && !w.empty())
-      std::cerr << "slurry: WARNING: " << w << "\n";
     const std::size_t n = o->particles > 0 ? o->particles : bench::kReferenceParticles;
     const auto systems = select(bench::standard_systems(n), o->names);
     if (!o->write_lammps.empty()) {
