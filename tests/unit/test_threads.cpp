@@ -250,6 +250,7 @@ TEST(CpuBudget, CgroupQuotasGiveTheirCpusRoundedUp) {
   EXPECT_EQ(cpus_of_cgroup_v1(300000, 100000), 3);
   EXPECT_EQ(cpus_of_cgroup_v1(-1, 100000), std::nullopt);
   EXPECT_EQ(cpus_of_cgroup_v1(100000, 0), std::nullopt);
+  EXPECT_EQ(cpus_of_cgroup_v1(9000000000000000000L, 1), 1000000);  // no overflow
   EXPECT_GE(usable_cpus(), 1);
   EXPECT_LE(usable_cpus(), std::max(1, omp_get_num_procs()));
 }

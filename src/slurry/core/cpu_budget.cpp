@@ -89,7 +89,8 @@ std::optional<int> cgroup_quota_cpus() {
 
 std::optional<int> cpus_of_cgroup_v1(long quota_us, long period_us) {
   if (quota_us <= 0 || period_us <= 0) return std::nullopt;  // -1: no quota
-  return std::max(1, static_cast<int>(std::ceil(static_cast<double>(quota_us) / static_cast<double>(period_us))));
+  const double cpus = std::ceil(static_cast<double>(quota_us) / static_cast<double>(period_us));
+  return static_cast<int>(std::clamp(cpus, 1.0, 1e6));  // a quota of a million CPUs is none
 }
 
 std::optional<int> cpus_of_cgroup_v2(std::string_view cpu_max) {
